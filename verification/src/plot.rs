@@ -334,13 +334,6 @@ pub struct MapImage {
     pub range: Option<(f64, f64)>,
 }
 
-/// Size of the map's plotting area in pixels (square, so kpc are equal in x and y).
-const MAP_PLOT_SIZE: u32 = 576;
-/// Margin, label areas and title band around the map.
-const MAP_MARGIN: u32 = 12;
-const MAP_Y_LABELS: u32 = 60;
-const MAP_X_LABELS: u32 = 48;
-const MAP_TITLE: u32 = 40;
 /// Width of the colour-bar column (bar and tick labels).
 const COLOUR_BAR_COLUMN: u32 = 130;
 /// Largest dynamic range a fitted colour scale spans: four decades, enough for
@@ -390,6 +383,38 @@ fn colour_range(map: &MapImage) -> Result<(f64, f64), PlotError> {
     Ok((lo, hi))
 }
 
+/// Pixel sizes of a map panel: the square plotting area, the margin around the
+/// chart, the tick-label areas left and below, the title band above, and fonts.
+#[derive(Debug, Clone, Copy)]
+struct MapLayout {
+    plot: u32,
+    margin: u32,
+    y_labels: u32,
+    x_labels: u32,
+    title: u32,
+    title_font: f64,
+    label_font: f64,
+}
+
+impl MapLayout {
+    fn width(&self) -> u32 {
+        2 * self.margin + self.y_labels + self.plot
+    }
+
+    fn height(&self) -> u32 {
+        self.title + 2 * self.margin + self.x_labels + self.plot
+    }
+}
+
+/// One map per figure.
+const SINGLE_MAP: MapLayout =
+    MapLayout { plot: 576, margin: 12, y_labels: 60, x_labels: 48, title: 40, title_font: 20.0, label_font: 14.0 };
+/// A panel of a montage.
+const MONTAGE_MAP: MapLayout =
+    MapLayout { plot: 300, margin: 8, y_labels: 44, x_labels: 36, title: 28, title_font: 15.0, label_font: 12.0 };
+/// Height of a montage's title band.
+const MONTAGE_TITLE: u32 = 44;
+
 /// Draws a map with a logarithmic colour scale and a colour bar, `overlays`
 /// (polylines in kpc, drawn in cyan and clipped to the map) over it, axes in kpc
 /// with equal scales, and `title` above; writes a PNG of 790 x 688 pixels.
@@ -398,6 +423,70 @@ fn colour_range(map: &MapImage) -> Result<(f64, f64), PlotError> {
 /// in the darkest colour; above the high end in the brightest. Each screen pixel
 /// shows the cell under its centre.
 pub fn write_map_png(path: &Path, map: &MapImage, overlays: &[Vec<(f64, f64)>], title: &str) -> Result<(), PlotError> {
+    check_map(map)?;
+    register_font()?;
+    let range = colour_range(map)?;
+    let size = (SINGLE_MAP.width() + COLOUR_BAR_COLUMN, SINGLE_MAP.height());
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (map_area, bar_area) = root.split_horizontally(SINGLE_MAP.width());
+    draw_map(&map_area, map, overlays, title, range, &SINGLE_MAP)?;
+    let (_, bar_area) = bar_area.split_vertically(SINGLE_MAP.title);
+    draw_colour_bar(&bar_area, range, &map.label, &SINGLE_MAP)?;
+    root.present().map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Draws titled maps in a grid of `columns` columns on one logarithmic colour
+/// scale with one colour bar, `overlays` over every map, and `title` above: the
+/// side-by-side view of a parameter sweep. The scale is the first map's `range`,
+/// or else fitted to all maps' values as [`write_map_png`] fits one.
+pub fn write_map_montage_png(
+    path: &Path,
+    maps: &[(String, MapImage)],
+    overlays: &[Vec<(f64, f64)>],
+    columns: usize,
+    title: &str,
+) -> Result<(), PlotError> {
+    if maps.is_empty() || columns == 0 {
+        return Err(PlotError(format!("cannot lay out {} maps in {columns} columns", maps.len())));
+    }
+    for (_, map) in maps {
+        check_map(map)?;
+    }
+    register_font()?;
+    let range = match maps[0].1.range {
+        Some(_) => colour_range(&maps[0].1)?,
+        None => colour_range(&MapImage {
+            values: maps.iter().flat_map(|(_, m)| m.values.iter().copied()).collect(),
+            nx: 1,
+            ny: 1,
+            ..maps[0].1.clone()
+        })?,
+    };
+    let columns = columns.min(maps.len());
+    let rows = maps.len().div_ceil(columns);
+    let grid = (MONTAGE_MAP.width() * columns as u32, MONTAGE_MAP.height() * rows as u32);
+    let size = (grid.0 + COLOUR_BAR_COLUMN, MONTAGE_TITLE + grid.1);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (title_area, body) = root.split_vertically(MONTAGE_TITLE);
+    title_area.draw(&Text::new(
+        title.to_string(),
+        (size.0 as i32 / 2, MONTAGE_TITLE as i32 / 2),
+        font(20.0).pos(Pos::new(HPos::Center, VPos::Center)),
+    ))?;
+    let (grid_area, bar_area) = body.split_horizontally(grid.0);
+    for (area, (panel_title, map)) in grid_area.split_evenly((rows, columns)).iter().zip(maps) {
+        draw_map(area, map, overlays, panel_title, range, &MONTAGE_MAP)?;
+    }
+    let (_, bar_area) = bar_area.split_vertically(MONTAGE_MAP.title);
+    let (bar_area, _) = bar_area.split_vertically(MONTAGE_MAP.height() - MONTAGE_MAP.title);
+    draw_colour_bar(&bar_area, range, &maps[0].1.label, &MONTAGE_MAP)?;
+    root.present().map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
+}
+
+/// A map's values must fill its grid and its extent must not be empty.
+fn check_map(map: &MapImage) -> Result<(), PlotError> {
     let [x_min, x_max, y_min, y_max] = map.extent;
     if map.nx == 0 || map.ny == 0 || map.values.len() != map.nx * map.ny {
         return Err(PlotError(format!("map of {} values is not {} x {}", map.values.len(), map.nx, map.ny)));
@@ -405,27 +494,33 @@ pub fn write_map_png(path: &Path, map: &MapImage, overlays: &[Vec<(f64, f64)>], 
     if !(x_max > x_min && y_max > y_min) {
         return Err(PlotError(format!("map extent {:?} is empty", map.extent)));
     }
-    register_font()?;
-    let (lo, hi) = colour_range(map)?;
+    Ok(())
+}
+
+/// Draws `title` and below it the map on colour scale `(lo, hi)` with axes and
+/// overlays, sized by `layout`.
+fn draw_map(
+    area: &Area,
+    map: &MapImage,
+    overlays: &[Vec<(f64, f64)>],
+    title: &str,
+    (lo, hi): (f64, f64),
+    layout: &MapLayout,
+) -> Result<(), PlotError> {
+    let [x_min, x_max, y_min, y_max] = map.extent;
     let (log_lo, log_hi) = (lo.log10(), hi.log10());
     let scale = |v: f64| if v > 0.0 { (v.log10() - log_lo) / (log_hi - log_lo) } else { 0.0 };
-    let map_width = 2 * MAP_MARGIN + MAP_Y_LABELS + MAP_PLOT_SIZE;
-    let map_height = 2 * MAP_MARGIN + MAP_X_LABELS + MAP_PLOT_SIZE;
-    let size = (map_width + COLOUR_BAR_COLUMN, MAP_TITLE + map_height);
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE)?;
-    let (title_area, body) = root.split_vertically(MAP_TITLE);
+    let (title_area, map_area) = area.split_vertically(layout.title);
+    let (w, _) = title_area.dim_in_pixel();
     title_area.draw(&Text::new(
         title.to_string(),
-        (size.0 as i32 / 2, MAP_TITLE as i32 / 2),
-        font(20.0).pos(Pos::new(HPos::Center, VPos::Center)),
+        (w as i32 / 2, layout.title as i32 / 2),
+        font(layout.title_font).pos(Pos::new(HPos::Center, VPos::Center)),
     ))?;
-    let (map_area, bar_area) = body.split_horizontally(map_width);
-
     let mut chart = ChartBuilder::on(&map_area)
-        .margin(MAP_MARGIN)
-        .x_label_area_size(MAP_X_LABELS)
-        .y_label_area_size(MAP_Y_LABELS)
+        .margin(layout.margin)
+        .x_label_area_size(layout.x_labels)
+        .y_label_area_size(layout.y_labels)
         .build_cartesian_2d(x_min..x_max, y_min..y_max)?;
     let (x_span, y_span) = (x_max - x_min, y_max - y_min);
     let axis_label = |axis: &str| {
@@ -444,8 +539,8 @@ pub fn write_map_png(path: &Path, map: &MapImage, overlays: &[Vec<(f64, f64)>], 
         .y_desc(axis_label("y"))
         .x_label_formatter(&x_format)
         .y_label_formatter(&y_format)
-        .label_style(font(14.0))
-        .axis_desc_style(font(15.0))
+        .label_style(font(layout.label_font))
+        .axis_desc_style(font(layout.label_font + 1.0))
         .draw()?;
     let pixels = chart.plotting_area().strip_coord_spec();
     let (w, h) = pixels.dim_in_pixel();
@@ -467,11 +562,15 @@ pub fn write_map_png(path: &Path, map: &MapImage, overlays: &[Vec<(f64, f64)>], 
             chart.draw_series(LineSeries::new(run.iter().copied(), overlay_style))?;
         }
     }
-    draw_frame(&pixels)?;
+    draw_frame(&pixels)
+}
 
-    let mut bar = ChartBuilder::on(&bar_area)
-        .margin_top(MAP_MARGIN)
-        .margin_bottom(MAP_MARGIN + MAP_X_LABELS)
+/// Draws the colour bar of scale `(lo, hi)` with its label, its top and bottom
+/// aligned with a map plotting area of `layout` drawn in an area of the same height.
+fn draw_colour_bar(area: &Area, (lo, hi): (f64, f64), label: &str, layout: &MapLayout) -> Result<(), PlotError> {
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(layout.margin)
+        .margin_bottom(layout.margin + layout.x_labels)
         .margin_left(8)
         .margin_right(8)
         .set_label_area_size(LabelAreaPosition::Right, 64)
@@ -479,10 +578,10 @@ pub fn write_map_png(path: &Path, map: &MapImage, overlays: &[Vec<(f64, f64)>], 
     bar.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_desc(map.label.as_str())
+        .y_desc(label)
         .y_label_formatter(&|v: &f64| tick_label(*v, true, 1.0))
-        .label_style(font(14.0))
-        .axis_desc_style(font(15.0))
+        .label_style(font(layout.label_font))
+        .axis_desc_style(font(layout.label_font + 1.0))
         .draw()?;
     let strip = bar.plotting_area().strip_coord_spec();
     let (bw, bh) = strip.dim_in_pixel();
@@ -492,8 +591,7 @@ pub fn write_map_png(path: &Path, map: &MapImage, overlays: &[Vec<(f64, f64)>], 
             strip.draw_pixel((px as i32, py as i32), &colour)?;
         }
     }
-    draw_frame(&strip)?;
-    root.present().map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
+    draw_frame(&strip)
 }
 
 #[cfg(test)]
@@ -645,6 +743,28 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
         assert_eq!(png_size(&bytes), (790, 688));
+    }
+
+    #[test]
+    fn writes_a_montage_of_maps_on_one_scale() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("montage.png");
+        let maps: Vec<(String, MapImage)> = (0..5)
+            .map(|k| {
+                let mut map = galaxy_like_map();
+                map.values.iter_mut().for_each(|v| *v *= 1.0 + k as f64);
+                (format!("case {k}"), map)
+            })
+            .collect();
+        write_map_montage_png(&path, &maps, &[], 3, "Five maps").unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let panel = (MONTAGE_MAP.width(), MONTAGE_MAP.height());
+        assert_eq!(png_size(&bytes), (3 * panel.0 + COLOUR_BAR_COLUMN, MONTAGE_TITLE + 2 * panel.1));
+        assert!(write_map_montage_png(&path, &[], &[], 3, "none").is_err());
+        let mut bad = maps.clone();
+        bad[1].1.values.pop();
+        let e = write_map_montage_png(&path, &bad, &[], 3, "bad").unwrap_err();
+        assert!(e.to_string().contains("is not"), "{e}");
     }
 
     #[test]

@@ -3,8 +3,11 @@
 //! case. Cases run in parallel jobs or, with `--emit-jobs`, as one
 //! self-contained shell command each (for GNU parallel or a Slurm job array),
 //! and a summary step gathers each case's `result.json` into a CSV and a
-//! Markdown table.
+//! Markdown table, and a montage of the cases' maps at the comparison time.
 
+use crate::plot::{write_map_montage_png, MapImage};
+use feather::analysis::minimum_curves;
+use feather::io::npz::read_f64;
 use feather::scene::{EosChoice, InitialConditions, PotentialChoice, Scene, SchemeChoice};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -195,6 +198,75 @@ pub fn summarize(out_dir: &Path, cases: &[Case]) -> Result<(String, String), Str
     Ok((csv, md))
 }
 
+/// Grid columns of the montage: the length of the last override list with more
+/// than one value (the fastest-varying setting, so each row holds one value of
+/// the others), or a near-square grid when that is longer than six.
+pub fn montage_columns(cases: &[Case]) -> usize {
+    let mut columns = 1;
+    for axis in 0..cases.first().map_or(0, |c| c.settings.len()) {
+        let mut labels: Vec<String> = cases.iter().map(|c| c.settings[axis].label()).collect();
+        labels.sort();
+        labels.dedup();
+        if labels.len() > 1 {
+            columns = labels.len();
+        }
+    }
+    if columns > 6 {
+        (cases.len() as f64).sqrt().ceil() as usize
+    } else {
+        columns
+    }
+}
+
+/// `montage.png` in `out_dir`: each finished case's surface-density map at the
+/// comparison time (the `comparison.index` of its `result.json`, read from its
+/// `map_NNNN.npz`) on one colour scale, titled by its settings, with the
+/// potential minima over it. Cases without a result are left out; Ok(false)
+/// when there is none.
+pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result<bool, String> {
+    let mut maps = Vec::new();
+    let mut comparison_myr = f64::NAN;
+    for case in cases {
+        let dir = out_dir.join(&case.name);
+        let Ok(text) = std::fs::read_to_string(dir.join("result.json")) else { continue };
+        let result: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", dir.join("result.json").display()))?;
+        let index = result["comparison"]["index"]
+            .as_u64()
+            .ok_or_else(|| format!("{}: result.json has no comparison.index", dir.display()))?;
+        let path = dir.join(format!("map_{index:04}.npz"));
+        let read = |name: &str| read_f64(&path, name).map_err(|e| e.to_string());
+        let (shape, values) = read("sigma")?;
+        let (_, extent) = read("extent")?;
+        comparison_myr = read("time_myr")?.1[0];
+        let [ny, nx] = shape[..] else { return Err(format!("{}: sigma is not a 2D array", path.display())) };
+        let title = case.settings.iter().map(Setting::label).collect::<Vec<_>>().join(", ");
+        let image = MapImage {
+            extent: [extent[0], extent[1], extent[2], extent[3]],
+            length_unit: "kpc".to_string(),
+            nx,
+            ny,
+            values,
+            label: "surface density (disk mass / kpc^2)".to_string(),
+            range: None,
+        };
+        maps.push((title, image));
+    }
+    let Some(first) = cases.first() else { return Ok(false) };
+    if maps.is_empty() {
+        return Ok(false);
+    }
+    let PotentialChoice::SpiralGalaxy(parameters) = first.scene.potential else {
+        return Err(format!("sweep `{sweep_name}` has no spiral galaxy potential"));
+    };
+    let overlays = minimum_curves(&parameters.potential(), 0.3, 6.0, 400);
+    let title = format!("{sweep_name}: surface density at t = {comparison_myr:.1} Myr, pattern frame");
+    let path = out_dir.join("montage.png");
+    write_map_montage_png(&path, &maps, &overlays, montage_columns(cases), &title)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(true)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -241,6 +313,38 @@ mod tests {
         std::fs::write(&path, "name = \"t\"\nbase = \"x.toml\"\n[overrides]\ncolour = [1]\n").unwrap();
         let e = SweepFile::from_file(&path).unwrap_err();
         assert!(e.contains("overrides.colour") && !e.contains('\n'), "{e}");
+    }
+
+    #[test]
+    fn montage_has_a_column_per_value_of_the_fastest_setting() {
+        let cases = sweep("temperature = [5e4, 6e4, 7e4]\nscheme = [\"sph\", \"rpsph\"]").cases().unwrap();
+        assert_eq!(montage_columns(&cases), 2);
+        let cases = sweep("strength = [0.05, 0.1, 0.15]\nscheme = [\"sph\"]").cases().unwrap();
+        assert_eq!(montage_columns(&cases), 3);
+    }
+
+    #[test]
+    fn montage_reads_each_cases_map_at_the_comparison_time() {
+        let s = sweep("seed = [1, 2, 3]");
+        let cases = s.cases().unwrap();
+        let out = tempfile::tempdir().unwrap();
+        assert!(!write_montage(out.path(), "t", &cases).unwrap(), "no finished case, no montage");
+        for case in &cases[..2] {
+            let dir = out.path().join(&case.name);
+            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::write(dir.join("result.json"), r#"{"comparison": {"index": 3}}"#).unwrap();
+            let mut w = feather::io::npz::NpzWriter::create(&dir.join("map_0003.npz")).unwrap();
+            let values: Vec<f64> = (0..64 * 64).map(|k| 1.0 + (k % 7) as f64).collect();
+            w.add_f64("sigma", &[64, 64], &values).unwrap();
+            w.add_f64("extent", &[4], &[-6.0, 6.0, -6.0, 6.0]).unwrap();
+            w.add_f64("time_myr", &[], &[22.4]).unwrap();
+            w.finish().unwrap();
+        }
+        assert!(write_montage(out.path(), "t", &cases).unwrap());
+        assert!(out.path().join("montage.png").exists());
+        std::fs::remove_file(out.path().join(&cases[1].name).join("map_0003.npz")).unwrap();
+        let e = write_montage(out.path(), "t", &cases).unwrap_err();
+        assert!(e.contains("map_0003.npz"), "{e}");
     }
 
     #[test]

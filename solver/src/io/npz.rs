@@ -1,4 +1,5 @@
-//! Writer for NumPy `.npz` archives, used for particle snapshots.
+//! Writer for NumPy `.npz` archives, used for particle snapshots and maps, and a
+//! reader for the float64 arrays it writes.
 //!
 //! An `.npz` file is a zip archive whose entries are `.npy` arrays; each
 //! entry `name.npy` becomes the key `name` in the object returned by
@@ -6,7 +7,7 @@
 //! version 1.0 with little-endian data in C order.
 
 use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
 use zip::write::SimpleFileOptions;
@@ -109,6 +110,45 @@ impl NpzWriter {
     }
 }
 
+/// Reads array `name` of an `.npz` archive as little-endian float64 in C order
+/// (the layout [`NpzWriter::add_f64`] writes): its shape and its values. Any
+/// other element type, Fortran order or a truncated entry is an
+/// [`io::ErrorKind::InvalidData`] error naming the file and the array.
+pub fn read_f64(path: &Path, name: &str) -> io::Result<(Vec<usize>, Vec<f64>)> {
+    let bad =
+        |what: &str| io::Error::new(io::ErrorKind::InvalidData, format!("{}: array '{name}' {what}", path.display()));
+    let file =
+        File::open(path).map_err(|e| io::Error::new(e.kind(), format!("cannot open {}: {e}", path.display())))?;
+    let mut archive = zip::ZipArchive::new(file)
+        .map_err(|e| io::Error::other(format!("{}: not an npz archive: {e}", path.display())))?;
+    let mut entry = archive.by_name(&format!("{name}.npy")).map_err(|_| bad("is missing"))?;
+    let mut bytes = Vec::new();
+    entry.read_to_end(&mut bytes)?;
+    if bytes.len() < 10 || &bytes[..6] != NPY_MAGIC || bytes[6] != 1 {
+        return Err(bad("is not a NumPy version 1 array"));
+    }
+    let header_len = 10 + usize::from(u16::from_le_bytes([bytes[8], bytes[9]]));
+    let dict =
+        bytes.get(10..header_len).and_then(|d| std::str::from_utf8(d).ok()).ok_or_else(|| bad("has a bad header"))?;
+    if !dict.contains("'descr': '<f8'") || !dict.contains("'fortran_order': False") {
+        return Err(bad(&format!("is not little-endian float64 in C order: {}", dict.trim())));
+    }
+    let tuple = dict.split("'shape': (").nth(1).and_then(|t| t.split(')').next()).ok_or_else(|| bad("has no shape"))?;
+    let shape = tuple
+        .split(',')
+        .map(str::trim)
+        .filter(|d| !d.is_empty())
+        .map(|d| d.parse::<usize>().map_err(|_| bad(&format!("has a bad shape ({tuple})"))))
+        .collect::<io::Result<Vec<usize>>>()?;
+    let count: usize = shape.iter().product();
+    let data = &bytes[header_len..];
+    if data.len() != 8 * count {
+        return Err(bad(&format!("holds {} bytes for shape {shape:?}", data.len())));
+    }
+    let values = data.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+    Ok((shape, values))
+}
+
 /// Builds the complete `.npy` version 1.0 header for a C-order array.
 fn npy_header(descr: &str, shape: &[usize]) -> io::Result<Vec<u8>> {
     let mut dict = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {}, }}", shape_tuple(shape));
@@ -148,7 +188,24 @@ fn invalid_input(msg: String) -> io::Error {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::Read;
+
+    #[test]
+    fn read_f64_returns_what_add_f64_wrote() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("map.npz");
+        let values = [0.5, -1.0, 1e-300, f64::MAX, 3.0, 7.25];
+        let mut writer = NpzWriter::create(&path).unwrap();
+        writer.add_f64("sigma", &[2, 3], &values).unwrap();
+        writer.add_f64("time", &[], &[74.8]).unwrap();
+        writer.add_u64("id", &[2], &[1, 2]).unwrap();
+        writer.finish().unwrap();
+        assert_eq!(read_f64(&path, "sigma").unwrap(), (vec![2, 3], values.to_vec()));
+        assert_eq!(read_f64(&path, "time").unwrap(), (vec![], vec![74.8]));
+        let wrong_type = read_f64(&path, "id").unwrap_err().to_string();
+        assert!(wrong_type.contains("'id' is not little-endian float64"), "{wrong_type}");
+        let missing = read_f64(&path, "rho").unwrap_err().to_string();
+        assert!(missing.contains("'rho' is missing"), "{missing}");
+    }
 
     /// A parsed `.npy` entry: the header dict text and the raw data bytes.
     struct NpyEntry {

@@ -6,7 +6,7 @@ use feather::scene::{PotentialChoice, Scene, SchemeChoice};
 use feather_verify::galaxy::run_galaxy;
 use feather_verify::problem::Mode;
 use feather_verify::problems::all;
-use feather_verify::sweep::{summarize, Case, SweepFile};
+use feather_verify::sweep::{summarize, write_montage, Case, SweepFile};
 use feather_verify::verify::VerifyOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -162,6 +162,9 @@ fn run_sweep(
     std::fs::write(out.join("summary.csv"), csv).map_err(|e| (1, e.to_string()))?;
     std::fs::write(out.join("summary.md"), &markdown).map_err(|e| (1, e.to_string()))?;
     print!("{markdown}");
+    if write_montage(&out, &sweep.name, &cases).map_err(|e| (1, e))? {
+        eprintln!("wrote {}", out.join("montage.png").display());
+    }
     Ok(())
 }
 
