@@ -2,7 +2,9 @@
 //! lists), density, force (SPH and rpSPH with Monaghan viscosity) and one whole
 //! step, at N = 1e4, 1e5 and 1e6 in a uniform periodic box (~32 neighbours), and
 //! at N = 5e4 on a galaxy disk after 15 Myr of spiral evolution. Throughput is in
-//! particles, so criterion prints particles per second.
+//! particles, so criterion prints particles per second. `density/cubic_spline_f32`
+//! is the density loop in single precision, a measured option only (f64 stays
+//! the solver's type); its largest relative density difference is printed.
 //!
 //! `FEATHER_BENCH_SIZES=10000,100000` limits the box sizes (default all three).
 
@@ -14,7 +16,7 @@ use feather::kernel::{CubicSpline2D, Kernel};
 use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use feather::scheme::{RelativePressureSph, StandardSph};
 use feather::smoothing::NeighbourCountRule;
-use feather_benchmarks::{box_simulation, evolved_disk, VISCOSITY};
+use feather_benchmarks::{box_simulation, density_f32, evolved_disk, VISCOSITY};
 use std::time::Duration;
 
 fn sizes() -> Vec<usize> {
@@ -69,6 +71,16 @@ fn uniform_box(c: &mut Criterion) {
             let mut group = group_settings(c, "density", n);
             group.bench_function(BenchmarkId::new("cubic_spline", n), |b| {
                 b.iter(|| compute_density(&mut particles, sim.lists(), &sim.domain, CubicSpline2D))
+            });
+            let position: Vec<[f32; 2]> = particles.position.iter().map(|p| [p.x as f32, p.y as f32]).collect();
+            let mass: Vec<f32> = particles.mass.iter().map(|&m| m as f32).collect();
+            let h: Vec<f32> = particles.h.iter().map(|&h| h as f32).collect();
+            let single = density_f32(&position, &mass, &h, sim.lists(), 1.0);
+            let worst =
+                single.iter().zip(&particles.density).map(|(&s, &d)| (f64::from(s) - d).abs() / d).fold(0.0, f64::max);
+            eprintln!("density f32 vs f64 at N = {n}: largest relative difference {worst:.2e}");
+            group.bench_function(BenchmarkId::new("cubic_spline_f32", n), |b| {
+                b.iter(|| density_f32(&position, &mass, &h, sim.lists(), 1.0))
             });
         }
         {

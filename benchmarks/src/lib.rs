@@ -76,3 +76,51 @@ pub fn evolved_disk(n: usize, myr: f64) -> (Particles, Domain, SpiralGalaxy, f64
     .expect("benchmark disk runs");
     (last.expect("final state observed"), scene.domain, galaxy, scene.time.end)
 }
+
+/// The density sum of `feather::hydro::compute_density` in single precision
+/// (positions relative to the box origin, 2D cubic spline of Monaghan 1992), to
+/// measure what f32 would gain in the density loop; f64 stays the solver's type.
+/// `lists` are the f64 run's own lists, so both loops sum the same pairs.
+pub fn density_f32(
+    position: &[[f32; 2]],
+    mass: &[f32],
+    h: &[f32],
+    lists: &feather::neighbours::NeighbourLists,
+    box_size: f32,
+) -> Vec<f32> {
+    use rayon::prelude::*;
+    const SIGMA: f32 = 10.0 / (7.0 * std::f32::consts::PI);
+    let half = 0.5 * box_size;
+    (0..position.len())
+        .into_par_iter()
+        .map(|i| {
+            let inv_h = 1.0 / h[i];
+            let norm = SIGMA * inv_h * inv_h;
+            let [xi, yi] = position[i];
+            let mut sum = 0.0f32;
+            for &j in lists.own(i) {
+                let [xj, yj] = position[j as usize];
+                let min_image = |d: f32| {
+                    if d > half {
+                        d - box_size
+                    } else if d < -half {
+                        d + box_size
+                    } else {
+                        d
+                    }
+                };
+                let (dx, dy) = (min_image(xi - xj), min_image(yi - yj));
+                let q = (dx * dx + dy * dy).sqrt() * inv_h;
+                let w = if q < 1.0 {
+                    1.0 - 1.5 * q * q + 0.75 * q * q * q
+                } else if q < 2.0 {
+                    0.25 * (2.0 - q) * (2.0 - q) * (2.0 - q)
+                } else {
+                    0.0
+                };
+                sum += mass[j as usize] * norm * w;
+            }
+            sum
+        })
+        .collect()
+}
