@@ -22,12 +22,11 @@ pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLi
     let (position, mass, h) = (&*position, &*mass, &*h);
     density.par_iter_mut().zip(neighbour_count.par_iter_mut()).enumerate().for_each(|(i, (rho, count))| {
         let own = lists.own(i);
-        let inv_h = 1.0 / h[i];
         let mut sum = 0.0;
         for &j in own {
             let j = j as usize;
             let r = domain.separation(&position[i], &position[j]).norm();
-            sum += mass[j] * kernel.w_of_inverse(r, inv_h);
+            sum += mass[j] * kernel.w(r, h[i]);
         }
         *rho = sum;
         *count = own.len() as u32;
@@ -80,9 +79,11 @@ pub fn compute_forces<K, S, V, E, P>(
     E: EquationOfState,
     P: ExternalPotential,
 {
-    let sources = force_sources::<V>(particles, viscosity_velocity, shear_switch);
-    let Particles { position, acceleration, internal_energy_rate, max_mu, .. } = particles;
-    let position = &*position;
+    let Particles {
+        position, mass, h, density, pressure, sound_speed, acceleration, internal_energy_rate, max_mu, ..
+    } = particles;
+    let (position, mass, h, density, pressure, sound_speed) =
+        (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed);
     let kernel = model.kernel;
     acceleration
         .par_iter_mut()
@@ -90,8 +91,8 @@ pub fn compute_forces<K, S, V, E, P>(
         .zip(max_mu.par_iter_mut())
         .enumerate()
         .for_each(|(i, ((acc, dudt), mu_max))| {
-            let s_i = &sources[i];
-            let energy_pressure = s_i.pressure * s_i.inv_density * s_i.inv_density;
+            let (rho_i, p_i, c_i, h_i) = (density[i], pressure[i], sound_speed[i], h[i]);
+            let energy_pressure = p_i / (rho_i * rho_i);
             let mut a = Vector2::zeros();
             let mut du = 0.0;
             let mut mu_i: f64 = 0.0;
@@ -99,75 +100,32 @@ pub fn compute_forces<K, S, V, E, P>(
                 if j == i {
                     continue;
                 }
-                let s_j = &sources[j];
-                let d = domain.separation(&s_i.position, &s_j.position);
+                let d = domain.separation(&position[i], &position[j]);
                 let r2 = d.norm_squared();
                 let r = r2.sqrt();
-                let dwdr = 0.5 * (kernel.dw_dr_of_inverse(r, s_i.inv_h) + kernel.dw_dr_of_inverse(r, s_j.inv_h));
+                let h_j = h[j];
+                let dwdr = 0.5 * (kernel.dw_dr(r, h_i) + kernel.dw_dr(r, h_j));
                 let grad = if r > 0.0 { d * (dwdr / r) } else { Vector2::zeros() };
-                let v_ij = s_i.velocity - s_j.velocity;
+                let v_ij = viscosity_velocity[i] - viscosity_velocity[j];
                 let (mut pi_ij, mu) = model.viscosity.pair(
                     v_ij.dot(&d),
                     r2,
-                    0.5 * (s_i.h + s_j.h),
-                    0.5 * (s_i.sound_speed + s_j.sound_speed),
-                    0.5 * (s_i.density + s_j.density),
+                    0.5 * (h_i + h_j),
+                    0.5 * (c_i + sound_speed[j]),
+                    0.5 * (rho_i + density[j]),
                 );
                 if V::SHEAR_SWITCH {
-                    pi_ij *= 0.5 * (s_i.shear_switch + s_j.shear_switch);
+                    pi_ij *= 0.5 * (shear_switch[i] + shear_switch[j]);
                 }
                 mu_i = mu_i.max(mu);
-                let term = model.scheme.pressure_term(s_i.pressure, s_i.inv_density, s_j.pressure, s_j.inv_density);
-                let term = term + pi_ij;
-                a -= grad * (s_j.mass * term);
+                let term = model.scheme.pressure_term(p_i, rho_i, pressure[j], density[j]) + pi_ij;
+                a -= grad * (mass[j] * term);
                 if E::EVOLVES_ENERGY {
-                    du += s_j.mass * (energy_pressure + 0.5 * pi_ij) * v_ij.dot(&grad);
+                    du += mass[j] * (energy_pressure + 0.5 * pi_ij) * v_ij.dot(&grad);
                 }
             }
             *acc = a + model.potential.acceleration(&position[i], time);
             *dudt = du;
             *mu_max = mu_i;
         });
-}
-
-/// What the force loop reads of a particle, packed into one record so that a
-/// pair reads one place in memory (and checks one index) instead of nine arrays;
-/// 1/h and 1/rho are computed here once per particle, not per pair.
-#[derive(Debug, Clone, Copy)]
-struct ForceSource {
-    position: Vector2<f64>,
-    velocity: Vector2<f64>,
-    h: f64,
-    inv_h: f64,
-    density: f64,
-    inv_density: f64,
-    pressure: f64,
-    sound_speed: f64,
-    mass: f64,
-    shear_switch: f64,
-}
-
-/// The [`ForceSource`] of every particle, with the viscosity's velocity and,
-/// when `V` uses it, the shear switch.
-fn force_sources<V: Viscosity>(
-    particles: &Particles,
-    viscosity_velocity: &[Vector2<f64>],
-    shear_switch: &[f64],
-) -> Vec<ForceSource> {
-    let p = particles;
-    (0..p.len())
-        .into_par_iter()
-        .map(|k| ForceSource {
-            position: p.position[k],
-            velocity: viscosity_velocity[k],
-            h: p.h[k],
-            inv_h: 1.0 / p.h[k],
-            density: p.density[k],
-            inv_density: 1.0 / p.density[k],
-            pressure: p.pressure[k],
-            sound_speed: p.sound_speed[k],
-            mass: p.mass[k],
-            shear_switch: if V::SHEAR_SWITCH { shear_switch[k] } else { 1.0 },
-        })
-        .collect()
 }

@@ -10,19 +10,10 @@ pub trait Kernel: Sync + Send + Copy + 'static {
     const SUPPORT: f64;
     /// Short name used in scenes and reports.
     const NAME: &'static str;
-    /// W(r, h) from `inv_h` = 1/h: the hot loops compute 1/h once per particle
-    /// and pay a multiplication per pair instead of two divisions.
-    fn w_of_inverse(&self, r: f64, inv_h: f64) -> f64;
-    /// dW/dr at fixed h, from `inv_h` = 1/h.
-    fn dw_dr_of_inverse(&self, r: f64, inv_h: f64) -> f64;
     /// W(r, h).
-    fn w(&self, r: f64, h: f64) -> f64 {
-        self.w_of_inverse(r, 1.0 / h)
-    }
+    fn w(&self, r: f64, h: f64) -> f64;
     /// dW/dr at fixed h.
-    fn dw_dr(&self, r: f64, h: f64) -> f64 {
-        self.dw_dr_of_inverse(r, 1.0 / h)
-    }
+    fn dw_dr(&self, r: f64, h: f64) -> f64;
     /// dW/dh at fixed r; in 2D, dW/dh = -(2 W + r dW/dr) / h.
     fn dw_dh(&self, r: f64, h: f64) -> f64 {
         -(2.0 * self.w(r, h) + r * self.dw_dr(r, h)) / h
@@ -40,9 +31,9 @@ impl Kernel for CubicSpline2D {
     const NAME: &'static str = "cubic_spline";
 
     #[inline]
-    fn w_of_inverse(&self, r: f64, inv_h: f64) -> f64 {
-        let q = r * inv_h;
-        let norm = CUBIC_SIGMA_2D * inv_h * inv_h;
+    fn w(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        let norm = CUBIC_SIGMA_2D / (h * h);
         if q < 1.0 {
             norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
         } else if q < 2.0 {
@@ -54,9 +45,9 @@ impl Kernel for CubicSpline2D {
     }
 
     #[inline]
-    fn dw_dr_of_inverse(&self, r: f64, inv_h: f64) -> f64 {
-        let q = r * inv_h;
-        let norm = CUBIC_SIGMA_2D * inv_h * inv_h * inv_h;
+    fn dw_dr(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        let norm = CUBIC_SIGMA_2D / (h * h * h);
         if q < 1.0 {
             norm * (-3.0 * q + 2.25 * q * q)
         } else if q < 2.0 {

@@ -20,7 +20,5 @@ pub trait Scheme: Sync + Send + Copy + 'static {
     /// Whether the pair forces are antisymmetric, so linear and angular momentum
     /// are conserved exactly.
     const CONSERVES_MOMENTUM: bool;
-    /// From pressures and inverse densities (`inv_rho` = 1/rho, computed once per
-    /// particle so the pair loop does not divide).
-    fn pressure_term(&self, p_i: f64, inv_rho_i: f64, p_j: f64, inv_rho_j: f64) -> f64;
+    fn pressure_term(&self, p_i: f64, rho_i: f64, p_j: f64, rho_j: f64) -> f64;
 }
