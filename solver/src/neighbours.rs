@@ -1,7 +1,9 @@
 //! Cell-grid neighbour search for variable smoothing lengths.
 //!
 //! The grid bins particles into square-ish cells of about the kernel support of the
-//! mean smoothing length. [`NeighbourGrid::build`] returns the order that sorts
+//! median smoothing length (the median, not the mean, so that a galaxy's few
+//! large-h particles in the sparse outskirts do not widen the cells of its dense
+//! arms). [`NeighbourGrid::build`] returns the order that sorts
 //! particles by cell (row-major), so that after the caller reorders the particle
 //! store, every cell is a contiguous run of indices and the loops read memory in
 //! order. [`NeighbourLists`] then holds, per particle, all j with
@@ -109,13 +111,24 @@ pub struct NeighbourGrid {
 }
 
 impl NeighbourGrid {
+    /// Median of `h` (1 for no particles), using the grid's scratch buffer.
+    fn median(&mut self, h: &[f64]) -> f64 {
+        if h.is_empty() {
+            return 1.0;
+        }
+        self.scratch.clear();
+        self.scratch.extend_from_slice(h);
+        let k = h.len() / 2;
+        *self.scratch.select_nth_unstable_by(k, f64::total_cmp).1
+    }
+
     /// Bins `positions` for kernel support `support` (in units of h) and returns
     /// the order that sorts them by cell: new index k is old index `order[k]`.
     /// The caller must reorder its positions by it before querying.
     pub fn build(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) -> &[u32] {
         let n = positions.len();
-        let mean_h = if n == 0 { 1.0 } else { h.iter().sum::<f64>() / n as f64 };
-        let target = (support * mean_h).max(f64::MIN_POSITIVE);
+        let median_h = self.median(h);
+        let target = (support * median_h).max(f64::MIN_POSITIVE);
         self.axes = self.choose_axes(positions, target, domain);
         self.domain = Some(*domain);
 
