@@ -9,4 +9,5 @@ pub mod plot;
 pub mod problem;
 pub mod problems;
 pub mod sweep;
+pub mod thesis;
 pub mod verify;

@@ -7,6 +7,9 @@ use feather_verify::galaxy::run_galaxy;
 use feather_verify::problem::Mode;
 use feather_verify::problems::all;
 use feather_verify::sweep::{summarize, write_montage, Case, SweepFile};
+use feather_verify::thesis::{
+    judge, markdown, random_disk_noise_floor, read_claims, read_result, read_summary, Studies,
+};
 use feather_verify::verify::VerifyOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -82,6 +85,31 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Judge the thesis's reported trends against finished studies and write the
+    /// side-by-side table (claim, measured, agree).
+    Thesis {
+        /// Output folder of the temperature sweep (holds summary.csv).
+        #[arg(long)]
+        temperature: Option<PathBuf>,
+        /// Output folder of the strength sweep.
+        #[arg(long)]
+        strength: Option<PathBuf>,
+        /// Output folder of the resolution sweep.
+        #[arg(long)]
+        resolution: Option<PathBuf>,
+        /// Output folder of a `feather run` of the standard scene (holds result.json).
+        #[arg(long)]
+        standard: Option<PathBuf>,
+        /// Output folder of a `feather run` of scenes/galaxy_spurs_5000k.toml.
+        #[arg(long)]
+        spurs: Option<PathBuf>,
+        /// The claims and their criteria.
+        #[arg(long, default_value = "reference_data/thesis/trends.toml")]
+        trends: PathBuf,
+        /// Also write the table to this Markdown file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -103,7 +131,44 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Thesis { temperature, strength, resolution, standard, spurs, trends, out } => {
+            match thesis(temperature, strength, resolution, standard, spurs, &trends, out) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(message) => {
+                    eprintln!("error: {message}");
+                    ExitCode::from(2)
+                }
+            }
+        }
     }
+}
+
+/// `feather thesis`: reads the given studies, judges the claims, prints the table.
+fn thesis(
+    temperature: Option<PathBuf>,
+    strength: Option<PathBuf>,
+    resolution: Option<PathBuf>,
+    standard: Option<PathBuf>,
+    spurs: Option<PathBuf>,
+    trends: &std::path::Path,
+    out: Option<PathBuf>,
+) -> Result<(), String> {
+    let summary = |dir: Option<PathBuf>| dir.map(|d| read_summary(&d.join("summary.csv"))).transpose();
+    let result = |dir: Option<PathBuf>| dir.map(|d| read_result(&d.join("result.json"))).transpose();
+    let studies = Studies {
+        temperature: summary(temperature)?,
+        strength: summary(strength)?,
+        resolution: summary(resolution)?,
+        standard: result(standard)?,
+        spurs: result(spurs)?,
+    };
+    let claims = read_claims(trends)?;
+    let table = markdown(&claims, &judge(&studies, &random_disk_noise_floor));
+    print!("{table}");
+    if let Some(path) = out {
+        std::fs::write(&path, &table).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
 }
 
 /// `feather sweep`; errors carry the exit code (2 bad input, 3 a case failed, 1 output).
