@@ -198,19 +198,28 @@ pub fn summarize(out_dir: &Path, cases: &[Case]) -> Result<(String, String), Str
     Ok((csv, md))
 }
 
+/// The setting positions whose value differs between cases (a case's title in
+/// the montage names only these; every case has the same settings in order).
+fn varying_settings(cases: &[Case]) -> Vec<usize> {
+    let axes = cases.first().map_or(0, |c| c.settings.len());
+    (0..axes)
+        .filter(|&axis| {
+            let first = cases[0].settings[axis].label();
+            cases.iter().any(|c| c.settings[axis].label() != first)
+        })
+        .collect()
+}
+
 /// Grid columns of the montage: the length of the last override list with more
 /// than one value (the fastest-varying setting, so each row holds one value of
 /// the others), or a near-square grid when that is longer than six.
 pub fn montage_columns(cases: &[Case]) -> usize {
-    let mut columns = 1;
-    for axis in 0..cases.first().map_or(0, |c| c.settings.len()) {
+    let columns = varying_settings(cases).last().map_or(1, |&axis| {
         let mut labels: Vec<String> = cases.iter().map(|c| c.settings[axis].label()).collect();
         labels.sort();
         labels.dedup();
-        if labels.len() > 1 {
-            columns = labels.len();
-        }
-    }
+        labels.len()
+    });
     if columns > 6 {
         (cases.len() as f64).sqrt().ceil() as usize
     } else {
@@ -226,6 +235,7 @@ pub fn montage_columns(cases: &[Case]) -> usize {
 pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result<bool, String> {
     let mut maps = Vec::new();
     let mut comparison_myr = f64::NAN;
+    let varying = varying_settings(cases);
     for case in cases {
         let dir = out_dir.join(&case.name);
         let Ok(text) = std::fs::read_to_string(dir.join("result.json")) else { continue };
@@ -240,7 +250,7 @@ pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result
         let (_, extent) = read("extent")?;
         comparison_myr = read("time_myr")?.1[0];
         let [ny, nx] = shape[..] else { return Err(format!("{}: sigma is not a 2D array", path.display())) };
-        let title = case.settings.iter().map(Setting::label).collect::<Vec<_>>().join(", ");
+        let title = varying.iter().map(|&axis| case.settings[axis].label()).collect::<Vec<_>>().join(", ");
         let image = MapImage {
             extent: [extent[0], extent[1], extent[2], extent[3]],
             length_unit: "kpc".to_string(),
@@ -260,7 +270,12 @@ pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result
         return Err(format!("sweep `{sweep_name}` has no spiral galaxy potential"));
     };
     let overlays = minimum_curves(&parameters.potential(), 0.3, 6.0, 400);
-    let title = format!("{sweep_name}: surface density at t = {comparison_myr:.1} Myr, pattern frame");
+    let fixed: Vec<String> = (0..first.settings.len())
+        .filter(|axis| !varying.contains(axis))
+        .map(|axis| first.settings[axis].label())
+        .collect();
+    let fixed = if fixed.is_empty() { String::new() } else { format!(" ({})", fixed.join(", ")) };
+    let title = format!("{sweep_name}{fixed}: surface density at t = {comparison_myr:.1} Myr, pattern frame");
     let path = out_dir.join("montage.png");
     write_map_montage_png(&path, &maps, &overlays, montage_columns(cases), &title)
         .map_err(|e| format!("{}: {e}", path.display()))?;
