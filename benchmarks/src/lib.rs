@@ -68,7 +68,7 @@ pub fn evolved_disk(n: usize, myr: f64) -> (Particles, Domain, SpiralGalaxy, f64
     };
     let out = std::env::temp_dir().join(format!("feather-bench-disk-{n}"));
     let mut last = None;
-    run_scene_observed(&scene, &RunOptions { out, progress: false }, &mut |o| {
+    run_scene_observed(&scene, &RunOptions { out, progress: false, resume: false }, &mut |o| {
         if o.time >= scene.time.end {
             last = Some(o.particles.clone());
         }

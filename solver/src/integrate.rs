@@ -11,6 +11,7 @@
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel};
+use crate::io::output::Checkpoint;
 use crate::kernel::Kernel;
 use crate::neighbours::{NeighbourGrid, NeighbourLists};
 use crate::particles::{Particles, PermuteScratch};
@@ -115,6 +116,24 @@ where
         sim.predicted_velocity.clone_from(&sim.particles.velocity);
         sim.forces();
         sim.check_finite()?;
+        Ok(sim)
+    }
+
+    /// Continues an interrupted run from its checkpoint: the particles carry every
+    /// field as the last step left them ([`crate::io::output::read_checkpoint`]).
+    /// Nothing is recomputed, so the next step is bit for bit the one the
+    /// interrupted run would have taken.
+    pub fn resume(
+        checkpoint: Checkpoint,
+        domain: Domain,
+        model: ForceModel<K, S, V, E, P>,
+        smoothing: NeighbourCountRule,
+        stepping: TimeStepping,
+        hydro: bool,
+    ) -> Result<Self, RunError> {
+        let Checkpoint { particles, time, step, .. } = checkpoint;
+        let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, hydro)?;
+        sim.steps = step;
         Ok(sim)
     }
 

@@ -13,7 +13,7 @@ use crate::ic::shear_layers::ShearLayers;
 use crate::ic::shock_tube::{ShockTube, Side};
 use crate::ic::vortex::GreshoVortex;
 use crate::integrate::{RunError, Simulation};
-use crate::io::output::RunOutput;
+use crate::io::output::{read_checkpoint, read_snapshot, RunOutput};
 use crate::kernel::{CubicSpline2D, Kernel};
 use crate::particles::Particles;
 use crate::potential::{ExternalPotential, NoPotential};
@@ -35,13 +35,19 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Show a progress bar on standard error (hidden when it is not a terminal).
     pub progress: bool,
+    /// Continue from `out/checkpoint.npz` when there is one (see [`run_scene_observed`]).
+    pub resume: bool,
 }
 
 /// What a finished run reports.
 #[derive(Debug, Clone)]
 pub struct RunSummary {
     pub particles: usize,
+    /// Steps from t = 0 (including those before a resume).
     pub steps: u64,
+    /// Steps this invocation took (`steps` less the checkpoint's on a resume).
+    pub steps_run: u64,
+    /// Wall time of this invocation.
     pub wall_seconds: f64,
     pub initial: Totals,
     pub last: Totals,
@@ -60,7 +66,7 @@ pub struct RunSummary {
 
 impl RunSummary {
     pub fn particle_steps_per_second(&self) -> f64 {
-        self.particles as f64 * self.steps as f64 / self.wall_seconds
+        self.particles as f64 * self.steps_run as f64 / self.wall_seconds
     }
 
     /// One paragraph for the terminal.
@@ -115,6 +121,8 @@ pub enum RunFailure {
     Io(#[from] std::io::Error),
     #[error("{error}; last good state written to {}", last_good.display())]
     Stopped { error: RunError, last_good: PathBuf },
+    #[error("cannot resume: {0}")]
+    Resume(String),
 }
 
 /// The scene's initial particles.
@@ -229,6 +237,12 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunSummary, RunF
 }
 
 /// Runs a validated scene, showing every state to `observer`.
+///
+/// With `options.resume` and a `checkpoint.npz` in `options.out`, the run continues
+/// from it (bit for bit as if it had not stopped) instead of starting again; the
+/// scene may differ from the interrupted one only in its end time, which may be
+/// later. The observer is first shown the snapshots already written (read back
+/// from their files; between them it misses the intermediate steps).
 pub fn run_scene_observed(
     scene: &Scene,
     options: &RunOptions,
@@ -321,33 +335,62 @@ where
     P: ExternalPotential,
 {
     let start = Instant::now();
-    let mut output = RunOutput::create(&options.out, &scene.to_toml(), E::EVOLVES_ENERGY)?;
-    let particles = initial_particles(scene);
+    let checkpoint_path = options.out.join("checkpoint.npz");
+    let resuming = options.resume && checkpoint_path.exists();
     let domain: Domain = scene.domain;
-    let initial_copy = particles.clone();
-    let started = if scene.hydro.enabled {
-        Simulation::new(particles, domain, model, scene.smoothing, scene.time_stepping(), 0.0)
-    } else {
-        Simulation::new_test_particles(particles, domain, model, scene.time_stepping(), 0.0)
-    };
-    let mut sim = match started {
-        Ok(sim) => sim,
-        Err(error) => return Err(stopped(&output, &initial_copy, 0.0, 0, error)),
-    };
-    drop(initial_copy);
     let end = scene.time.end;
     let snapshot_interval = scene.output.snapshot_interval.unwrap_or(end);
     let diagnostics_interval = scene.output.diagnostics_interval.unwrap_or(end);
-    let totals =
-        |sim: &Simulation<K, S, V, E, P>| Totals::of(&sim.particles, &sim.model.potential, sim.time, E::EVOLVES_ENERGY);
-    let initial = totals(&sim);
-    let mut momentum_scale = momentum_scales(&sim.particles);
-    output.write_totals(&initial, 0, 0.0)?;
-    output.write_snapshot(&sim.particles, sim.time, 0)?;
-    observer(&Observation { particles: &sim.particles, time: sim.time, step: 0, snapshot: true });
-    let mut snapshots_written = 1u64;
+    let totals = |p: &Particles, potential: &P, time: f64| Totals::of(p, potential, time, E::EVOLVES_ENERGY);
+    let unreadable = |e: std::io::Error| RunFailure::Resume(e.to_string());
+    let (mut output, mut sim, initial, mut momentum_scale) = if resuming {
+        check_resumable(&options.out, scene)?;
+        let checkpoint = read_checkpoint(&checkpoint_path).map_err(unreadable)?;
+        let first = read_snapshot(&options.out.join("snapshot_0000.npz")).map_err(unreadable)?.0;
+        let (initial, scale) = (totals(&first, &model.potential, 0.0), momentum_scales(&first));
+        for k in 0..checkpoint.snapshots.saturating_sub(1) {
+            let path = options.out.join(format!("snapshot_{k:04}.npz"));
+            let (particles, time, step) = read_snapshot(&path).map_err(unreadable)?;
+            observer(&Observation { particles: &particles, time, step, snapshot: true });
+        }
+        let output = RunOutput::resume(
+            &options.out,
+            &scene.to_toml(),
+            E::EVOLVES_ENERGY,
+            checkpoint.step,
+            checkpoint.snapshots,
+        )?;
+        let (time, step) = (checkpoint.time, checkpoint.step);
+        let sim =
+            Simulation::resume(checkpoint, domain, model, scene.smoothing, scene.time_stepping(), scene.hydro.enabled)
+                .map_err(|error| RunFailure::Resume(format!("the checkpoint at t = {time} (step {step}): {error}")))?;
+        (output, sim, initial, scale)
+    } else {
+        let mut output = RunOutput::create(&options.out, &scene.to_toml(), E::EVOLVES_ENERGY)?;
+        let particles = initial_particles(scene);
+        let initial_copy = particles.clone();
+        let started = if scene.hydro.enabled {
+            Simulation::new(particles, domain, model, scene.smoothing, scene.time_stepping(), 0.0)
+        } else {
+            Simulation::new_test_particles(particles, domain, model, scene.time_stepping(), 0.0)
+        };
+        let sim = match started {
+            Ok(sim) => sim,
+            Err(error) => return Err(stopped(&output, &initial_copy, 0.0, 0, error)),
+        };
+        drop(initial_copy);
+        let initial = totals(&sim.particles, &sim.model.potential, 0.0);
+        output.write_totals(&initial, 0, 0.0)?;
+        output.write_snapshot(&sim.particles, sim.time, 0)?;
+        output.write_checkpoint(&sim.particles, sim.time, 0)?;
+        let scale = momentum_scales(&sim.particles);
+        (output, sim, initial, scale)
+    };
+    let steps_before = sim.steps;
+    observer(&Observation { particles: &sim.particles, time: sim.time, step: sim.steps, snapshot: true });
+    let mut snapshots_written = output.snapshots() as u64;
     let next_snapshot_time = |k: u64| (k as f64 * snapshot_interval).min(end);
-    let mut next_diagnostics = diagnostics_interval;
+    let mut next_diagnostics = (sim.time / diagnostics_interval).floor() * diagnostics_interval + diagnostics_interval;
 
     let bar = progress_bar(options.progress);
     let mut backup = sim.particles.clone();
@@ -368,11 +411,12 @@ where
             sim.time = next_snapshot;
         }
         if sim.time >= next_diagnostics || sim.time >= end {
-            output.write_totals(&totals(&sim), sim.steps, dt)?;
+            output.write_totals(&totals(&sim.particles, &sim.model.potential, sim.time), sim.steps, dt)?;
             next_diagnostics = (sim.time / diagnostics_interval).floor() * diagnostics_interval + diagnostics_interval;
         }
         if at_snapshot {
             output.write_snapshot(&sim.particles, sim.time, sim.steps)?;
+            output.write_checkpoint(&sim.particles, sim.time, sim.steps)?;
             snapshots_written += 1;
         }
         observer(&Observation { particles: &sim.particles, time: sim.time, step: sim.steps, snapshot: at_snapshot });
@@ -380,12 +424,13 @@ where
         bar.set_message(format!("t = {:.4e}  step {}  dt = {:.3e}", sim.time, sim.steps, dt));
     }
     bar.finish_and_clear();
-    let last = totals(&sim);
+    let last = totals(&sim.particles, &sim.model.potential, sim.time);
     let final_scales = momentum_scales(&sim.particles);
     momentum_scale = (momentum_scale.0.max(final_scales.0), momentum_scale.1.max(final_scales.1));
     Ok(RunSummary {
         particles: sim.particles.len(),
         steps: sim.steps,
+        steps_run: sim.steps - steps_before,
         wall_seconds: start.elapsed().as_secs_f64(),
         initial,
         last,
@@ -396,6 +441,59 @@ where
         hydro: sim.hydro(),
         out: output.dir().to_path_buf(),
     })
+}
+
+/// Keys a resume may change: the end time, and what only checks or reports the
+/// run (the time-step floor and the diagnostics cadence, whose defaults scale
+/// with the end time). Anything else would change the trajectory.
+const RESUMABLE_CHANGES: [&str; 3] = ["time.end", "time.dt_min", "output.diagnostics_interval"];
+
+/// Whether the run in `out` can continue as `scene`: the same scene but for the
+/// [`RESUMABLE_CHANGES`], with an end no earlier than before.
+fn check_resumable(out: &Path, scene: &Scene) -> Result<(), RunFailure> {
+    let path = out.join("used_scene.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| RunFailure::Resume(format!("{}: {e}", path.display())))?;
+    let parse = |text: &str| -> Result<Vec<(String, toml::Value)>, RunFailure> {
+        let table = text.parse::<toml::Table>().map_err(|e| RunFailure::Resume(format!("{}: {e}", path.display())))?;
+        let mut flat = Vec::new();
+        flatten(&table, "", &mut flat);
+        Ok(flat)
+    };
+    let (old, new) = (parse(&text)?, parse(&scene.to_toml())?);
+    let value = |flat: &[(String, toml::Value)], key: &str| flat.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone());
+    let mut keys: Vec<&String> = old.iter().chain(&new).map(|(k, _)| k).collect();
+    keys.sort();
+    keys.dedup();
+    let changed: Vec<&str> = keys
+        .into_iter()
+        .filter(|k| !RESUMABLE_CHANGES.contains(&k.as_str()) && value(&old, k) != value(&new, k))
+        .map(String::as_str)
+        .collect();
+    if !changed.is_empty() {
+        return Err(RunFailure::Resume(format!(
+            "{} holds a run of a different scene: {} changed (a resume may change only [time] end)",
+            path.display(),
+            changed.join(", ")
+        )));
+    }
+    let end = |flat: &[(String, toml::Value)]| value(flat, "time.end").and_then(|v| v.as_float());
+    match (end(&old), end(&new)) {
+        (Some(a), Some(b)) if b < a => Err(RunFailure::Resume(format!(
+            "the scene ends at {b}, before the interrupted run's end {a}; a resume may only extend a run"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// The leaves of a TOML table as (`a.b.c`, value).
+fn flatten(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::Table(t) => flatten(t, &key, out),
+            _ => out.push((key, v.clone())),
+        }
+    }
 }
 
 /// (sum m |v|, sum m |r| |v|).

@@ -38,7 +38,7 @@ const PERIODIC: &str = "min = [0.0, 0.0]\nmax = [1.0, 1.0]\nperiodic = [true, tr
 
 fn run_with_threads(scene: &Scene, threads: usize, out: &Path) -> Result<feather::run::RunSummary, RunFailure> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let options = RunOptions { out: out.to_path_buf(), progress: false };
+    let options = RunOptions { out: out.to_path_buf(), progress: false, resume: false };
     pool.install(|| run_scene(scene, &options))
 }
 
@@ -61,6 +61,61 @@ fn runs_are_bit_identical_for_one_and_two_threads() {
             assert!(x == y, "{scheme}: {name} differs between 1 and 2 threads");
         }
     }
+}
+
+fn run_to(scene: &Scene, out: &Path, resume: bool) -> Result<feather::run::RunSummary, RunFailure> {
+    run_scene(scene, &RunOptions { out: out.to_path_buf(), progress: false, resume })
+}
+
+/// A run stopped at a snapshot and resumed from its checkpoint writes the same
+/// snapshots, byte for byte, as the run that never stopped.
+#[test]
+fn a_resumed_run_matches_the_uninterrupted_one_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    for scheme in ["sph", "rpsph"] {
+        let full = scene(scheme, "", PERIODIC, "[0.3, -0.1]");
+        let mut first_half = full.clone();
+        first_half.time.end = full.time.end / 2.0;
+        let (whole, pieces) = (dir.path().join(format!("{scheme}-whole")), dir.path().join(format!("{scheme}-pieces")));
+        let uninterrupted = run_to(&full, &whole, false).unwrap();
+        let before = run_to(&first_half, &pieces, false).unwrap();
+        let after = run_to(&full, &pieces, true).unwrap();
+        assert!(before.steps > 5 && after.steps_run > 5, "{scheme}: {} + {} steps", before.steps, after.steps_run);
+        assert_eq!(after.steps, uninterrupted.steps);
+        assert_eq!(after.steps, before.steps + after.steps_run);
+        for k in 5..=10 {
+            let name = format!("snapshot_{k:04}.npz");
+            let (x, y) = (std::fs::read(whole.join(&name)).unwrap(), std::fs::read(pieces.join(&name)).unwrap());
+            assert!(x == y, "{scheme}: {name} differs after the resume");
+        }
+        assert_eq!(after.last.total_energy, uninterrupted.last.total_energy);
+        assert_eq!(after.initial.total_energy, uninterrupted.initial.total_energy);
+    }
+}
+
+/// A resume refuses a different scene or an earlier end, and without a
+/// checkpoint the run starts from t = 0.
+#[test]
+fn resume_checks_the_scene_and_starts_afresh_without_a_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let sph = scene("sph", "", PERIODIC, "[0.3, -0.1]");
+    let fresh = run_to(&sph, dir.path(), true).unwrap();
+    assert_eq!(fresh.steps, fresh.steps_run);
+    let rpsph = scene("rpsph", "", PERIODIC, "[0.3, -0.1]");
+    match run_to(&rpsph, dir.path(), true) {
+        Err(RunFailure::Resume(message)) => {
+            assert!(message.contains("different scene") && message.contains("hydro.scheme"), "{message}")
+        }
+        other => panic!("expected a refused resume, got {other:?}"),
+    }
+    let mut shorter = sph.clone();
+    shorter.time.end = sph.time.end / 2.0;
+    match run_to(&shorter, dir.path(), true) {
+        Err(RunFailure::Resume(message)) => assert!(message.contains("may only extend"), "{message}"),
+        other => panic!("expected a refused resume, got {other:?}"),
+    }
+    // Resuming a finished run to the same end takes no step.
+    assert_eq!(run_to(&sph, dir.path(), true).unwrap().steps_run, 0);
 }
 
 #[test]

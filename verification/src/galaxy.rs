@@ -23,7 +23,7 @@ use feather::analysis::{
 use feather::io::npz::NpzWriter;
 use feather::particles::Particles;
 use feather::potential::SpiralGalaxy;
-use feather::run::{run_scene_observed, Observation, RunOptions};
+use feather::run::{run_scene_observed, Observation, RunFailure, RunOptions};
 use feather::scene::{PotentialChoice, Scene, ViscosityChoice};
 use serde::Serialize;
 use std::path::Path;
@@ -79,7 +79,11 @@ pub struct TimeStepHistogram {
 pub struct GalaxyResult {
     pub name: String,
     pub particles: usize,
+    /// Steps from t = 0.
     pub steps: u64,
+    /// Steps of this invocation (fewer than `steps` after a resume).
+    pub steps_run: u64,
+    /// Wall time of this invocation.
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
     pub snapshots: usize,
@@ -93,25 +97,45 @@ pub struct GalaxyResult {
     pub time_steps: TimeStepHistogram,
 }
 
+/// Why [`run_galaxy`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum GalaxyError {
+    /// The run itself (bad resume, stopped on an error, output not written).
+    #[error("run failed: {0}")]
+    Run(#[from] RunFailure),
+    /// The scene is not a galaxy, or the analysis could not be written.
+    #[error("{0}")]
+    Analysis(String),
+}
+
+impl From<String> for GalaxyError {
+    fn from(message: String) -> Self {
+        GalaxyError::Analysis(message)
+    }
+}
+
 /// Runs a galaxy scene (it must use `PotentialChoice::SpiralGalaxy`) and analyses
 /// every snapshot, writing the files listed in the module documentation to `out`.
-pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool) -> Result<GalaxyResult, String> {
+/// With `resume`, an interrupted run in `out/run/` continues from its checkpoint
+/// (`feather::run::run_scene_observed`); the snapshots before it are analysed
+/// again from their files, and `angular_momentum.csv` then has one point per
+/// snapshot over that stretch.
+pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool, resume: bool) -> Result<GalaxyResult, GalaxyError> {
     let PotentialChoice::SpiralGalaxy(parameters) = scene.potential else {
-        return Err(format!("scene `{}` has no spiral galaxy potential", scene.name));
+        return Err(format!("scene `{}` has no spiral galaxy potential", scene.name).into());
     };
     let galaxy = parameters.potential();
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut analysis = Analysis::new(scene, galaxy, out);
-    let options = RunOptions { out: out.join("run"), progress };
-    let summary =
-        run_scene_observed(scene, &options, &mut |o| analysis.observe(o)).map_err(|e| format!("run failed: {e}"))?;
+    let options = RunOptions { out: out.join("run"), progress, resume };
+    let summary = run_scene_observed(scene, &options, &mut |o| analysis.observe(o))?;
     if let Some(error) = analysis.error.take() {
-        return Err(error);
+        return Err(error.into());
     }
     analysis.write_series()?;
     let rows = &analysis.rows;
     let (Some(first), Some(last)) = (rows.first(), rows.last()) else {
-        return Err("the run produced no snapshots".to_string());
+        return Err("the run produced no snapshots".to_string().into());
     };
     let comparison = *rows
         .iter()
@@ -121,6 +145,7 @@ pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool) -> Result<GalaxyRes
         name: scene.name.clone(),
         particles: summary.particles,
         steps: summary.steps,
+        steps_run: summary.steps_run,
         wall_seconds: summary.wall_seconds,
         particle_steps_per_second: summary.particle_steps_per_second(),
         snapshots: rows.len(),

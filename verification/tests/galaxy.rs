@@ -20,7 +20,7 @@ fn small_galaxy_run_writes_its_analysis() {
     let dir = tempfile::tempdir().unwrap();
     let kept = std::env::var_os("FEATHER_GALAXY_TEST_OUT").map(std::path::PathBuf::from);
     let out = kept.as_deref().unwrap_or(dir.path());
-    let result = run_galaxy(&scene, out, false).unwrap();
+    let result = run_galaxy(&scene, out, false, false).unwrap();
     println!("{}", serde_json::to_string_pretty(&result).unwrap());
 
     assert_eq!(result.particles, 5000);

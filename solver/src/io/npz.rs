@@ -1,5 +1,5 @@
 //! Writer for NumPy `.npz` archives, used for particle snapshots and maps, and a
-//! reader for the float64 arrays it writes.
+//! reader for the float64 and uint64 arrays it writes.
 //!
 //! An `.npz` file is a zip archive whose entries are `.npy` arrays; each
 //! entry `name.npy` becomes the key `name` in the object returned by
@@ -115,6 +115,18 @@ impl NpzWriter {
 /// other element type, Fortran order or a truncated entry is an
 /// [`io::ErrorKind::InvalidData`] error naming the file and the array.
 pub fn read_f64(path: &Path, name: &str) -> io::Result<(Vec<usize>, Vec<f64>)> {
+    let (shape, data) = read_array(path, name, "<f8")?;
+    Ok((shape, data.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect()))
+}
+
+/// [`read_f64`] for little-endian uint64 arrays ([`NpzWriter::add_u64`]).
+pub fn read_u64(path: &Path, name: &str) -> io::Result<(Vec<usize>, Vec<u64>)> {
+    let (shape, data) = read_array(path, name, "<u8")?;
+    Ok((shape, data.chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes"))).collect()))
+}
+
+/// The shape and raw C-order data of an 8-byte-element array of type `descr`.
+fn read_array(path: &Path, name: &str, descr: &str) -> io::Result<(Vec<usize>, Vec<u8>)> {
     let bad =
         |what: &str| io::Error::new(io::ErrorKind::InvalidData, format!("{}: array '{name}' {what}", path.display()));
     let file =
@@ -130,8 +142,8 @@ pub fn read_f64(path: &Path, name: &str) -> io::Result<(Vec<usize>, Vec<f64>)> {
     let header_len = 10 + usize::from(u16::from_le_bytes([bytes[8], bytes[9]]));
     let dict =
         bytes.get(10..header_len).and_then(|d| std::str::from_utf8(d).ok()).ok_or_else(|| bad("has a bad header"))?;
-    if !dict.contains("'descr': '<f8'") || !dict.contains("'fortran_order': False") {
-        return Err(bad(&format!("is not little-endian float64 in C order: {}", dict.trim())));
+    if !dict.contains(&format!("'descr': '{descr}'")) || !dict.contains("'fortran_order': False") {
+        return Err(bad(&format!("is not {descr} in C order: {}", dict.trim())));
     }
     let tuple = dict.split("'shape': (").nth(1).and_then(|t| t.split(')').next()).ok_or_else(|| bad("has no shape"))?;
     let shape = tuple
@@ -141,12 +153,11 @@ pub fn read_f64(path: &Path, name: &str) -> io::Result<(Vec<usize>, Vec<f64>)> {
         .map(|d| d.parse::<usize>().map_err(|_| bad(&format!("has a bad shape ({tuple})"))))
         .collect::<io::Result<Vec<usize>>>()?;
     let count: usize = shape.iter().product();
-    let data = &bytes[header_len..];
+    let data = bytes.split_off(header_len);
     if data.len() != 8 * count {
         return Err(bad(&format!("holds {} bytes for shape {shape:?}", data.len())));
     }
-    let values = data.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
-    Ok((shape, values))
+    Ok((shape, data))
 }
 
 /// Builds the complete `.npy` version 1.0 header for a C-order array.
@@ -202,7 +213,9 @@ mod tests {
         assert_eq!(read_f64(&path, "sigma").unwrap(), (vec![2, 3], values.to_vec()));
         assert_eq!(read_f64(&path, "time").unwrap(), (vec![], vec![74.8]));
         let wrong_type = read_f64(&path, "id").unwrap_err().to_string();
-        assert!(wrong_type.contains("'id' is not little-endian float64"), "{wrong_type}");
+        assert!(wrong_type.contains("'id' is not <f8 in C order"), "{wrong_type}");
+        assert_eq!(read_u64(&path, "id").unwrap(), (vec![2], vec![1, 2]));
+        assert!(read_u64(&path, "time").is_err());
         let missing = read_f64(&path, "rho").unwrap_err().to_string();
         assert!(missing.contains("'rho' is missing"), "{missing}");
     }

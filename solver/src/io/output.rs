@@ -1,7 +1,10 @@
-//! The run's output folder: `used_scene.toml`, `snapshot_NNNN.npz`, `conserved.csv`
-//! and, when a run stops on an error, `last_good.npz`.
+//! The run's output folder: `used_scene.toml`, `snapshot_NNNN.npz`, `conserved.csv`,
+//! `checkpoint.npz` (the whole state at the last snapshot, from which
+//! `feather run --resume` continues) and, when a run stops on an error,
+//! `last_good.npz`. Every `.npz` is written under a temporary name and renamed, so
+//! a killed run never leaves a half-written one.
 
-use super::npz::NpzWriter;
+use super::npz::{read_f64, read_u64, NpzWriter};
 use crate::diagnostics::Totals;
 use crate::particles::Particles;
 use std::fs::File;
@@ -32,8 +35,41 @@ impl RunOutput {
         Ok(Self { dir: dir.to_path_buf(), series, snapshots: 0, with_energy })
     }
 
+    /// Reopens the folder of an interrupted run at its checkpoint: writes the new
+    /// resolved scene, keeps the rows of `conserved.csv` up to step `step` and
+    /// appends after them; the next snapshot is number `snapshots`.
+    pub fn resume(
+        dir: &Path,
+        resolved_scene: &str,
+        with_energy: bool,
+        step: u64,
+        snapshots: usize,
+    ) -> std::io::Result<Self> {
+        std::fs::write(dir.join("used_scene.toml"), resolved_scene)?;
+        let path = dir.join("conserved.csv");
+        let old = std::fs::read_to_string(&path)?;
+        let mut kept = format!("{SERIES_HEADER}\n");
+        for line in old.lines().skip(1) {
+            match line.split(',').nth(1).and_then(|s| s.parse::<u64>().ok()) {
+                Some(row_step) if row_step <= step => {
+                    kept.push_str(line);
+                    kept.push('\n');
+                }
+                _ => break,
+            }
+        }
+        std::fs::write(&path, kept)?;
+        let series = BufWriter::new(std::fs::OpenOptions::new().append(true).open(&path)?);
+        Ok(Self { dir: dir.to_path_buf(), series, snapshots, with_energy })
+    }
+
     pub fn dir(&self) -> &Path {
         &self.dir
+    }
+
+    /// Snapshots written so far (including those before a resume).
+    pub fn snapshots(&self) -> usize {
+        self.snapshots
     }
 
     /// Appends one row to `conserved.csv` and flushes it.
@@ -64,6 +100,24 @@ impl RunOutput {
         Ok(path)
     }
 
+    /// Writes `checkpoint.npz`: the whole state after `step` steps and `snapshots`
+    /// snapshots ([`read_checkpoint`] restores it).
+    pub fn write_checkpoint(&self, particles: &Particles, time: f64, step: u64) -> std::io::Result<()> {
+        let p = particles;
+        let n = p.len();
+        atomically(&self.dir.join("checkpoint.npz"), |npz| {
+            add_snapshot_arrays(npz, p, time, step)?;
+            npz.add_u64("snapshots", &[], &[self.snapshots as u64])?;
+            npz.add_f64("acceleration", &[n, 2], &flat(&p.acceleration))?;
+            npz.add_f64("sound_speed", &[n], &p.sound_speed)?;
+            npz.add_f64("internal_energy", &[n], &p.internal_energy)?;
+            npz.add_f64("internal_energy_rate", &[n], &p.internal_energy_rate)?;
+            let counts: Vec<u64> = p.neighbour_count.iter().map(|&c| u64::from(c)).collect();
+            npz.add_u64("neighbour_count", &[n], &counts)?;
+            npz.add_f64("max_mu", &[n], &p.max_mu)
+        })
+    }
+
     /// Writes `last_good.npz`.
     pub fn write_last_good(&self, particles: &Particles, time: f64, step: u64) -> std::io::Result<PathBuf> {
         let path = self.dir.join("last_good.npz");
@@ -76,9 +130,19 @@ impl RunOutput {
 /// `velocity` (N, 2), `mass`, `h`, `density`, `pressure` and, for an ideal gas,
 /// `internal_energy`. Particles are in storage (cell) order; `id` is stable.
 pub fn write_snapshot(path: &Path, p: &Particles, time: f64, step: u64, with_energy: bool) -> std::io::Result<()> {
+    atomically(path, |npz| {
+        add_snapshot_arrays(npz, p, time, step)?;
+        if with_energy {
+            npz.add_f64("internal_energy", &[p.len()], &p.internal_energy)?;
+        }
+        Ok(())
+    })
+}
+
+/// The arrays every snapshot and checkpoint holds: `time`, `step`, `id`,
+/// `position`, `velocity`, `mass`, `h`, `density`, `pressure`.
+fn add_snapshot_arrays(npz: &mut NpzWriter, p: &Particles, time: f64, step: u64) -> std::io::Result<()> {
     let n = p.len();
-    let flat = |v: &[nalgebra::Vector2<f64>]| v.iter().flat_map(|x| [x.x, x.y]).collect::<Vec<f64>>();
-    let mut npz = NpzWriter::create(path)?;
     npz.add_f64("time", &[], &[time])?;
     npz.add_u64("step", &[], &[step])?;
     npz.add_u64("id", &[n], &p.id)?;
@@ -87,9 +151,114 @@ pub fn write_snapshot(path: &Path, p: &Particles, time: f64, step: u64, with_ene
     npz.add_f64("mass", &[n], &p.mass)?;
     npz.add_f64("h", &[n], &p.h)?;
     npz.add_f64("density", &[n], &p.density)?;
-    npz.add_f64("pressure", &[n], &p.pressure)?;
-    if with_energy {
-        npz.add_f64("internal_energy", &[n], &p.internal_energy)?;
+    npz.add_f64("pressure", &[n], &p.pressure)
+}
+
+/// Vectors as a flat (N, 2) array.
+fn flat(v: &[nalgebra::Vector2<f64>]) -> Vec<f64> {
+    v.iter().flat_map(|x| [x.x, x.y]).collect()
+}
+
+/// Writes an archive under `<path>.partial` and renames it to `path` when complete.
+fn atomically(path: &Path, fill: impl FnOnce(&mut NpzWriter) -> std::io::Result<()>) -> std::io::Result<()> {
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = PathBuf::from(partial);
+    let mut npz = NpzWriter::create(&partial)?;
+    fill(&mut npz)?;
+    npz.finish()?;
+    std::fs::rename(&partial, path)
+}
+
+/// A run's state restored from `checkpoint.npz`.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    pub particles: Particles,
+    pub time: f64,
+    pub step: u64,
+    /// Snapshots written before it (the next is `snapshot_{snapshots:04}.npz`).
+    pub snapshots: usize,
+}
+
+fn scalar_f64(path: &Path, name: &str) -> std::io::Result<f64> {
+    read_f64(path, name)?.1.first().copied().ok_or_else(|| invalid(path, name))
+}
+
+fn scalar_u64(path: &Path, name: &str) -> std::io::Result<u64> {
+    read_u64(path, name)?.1.first().copied().ok_or_else(|| invalid(path, name))
+}
+
+fn invalid(path: &Path, name: &str) -> std::io::Error {
+    std::io::Error::new(
+        std::io::ErrorKind::InvalidData,
+        format!("{}: array '{name}' has the wrong length", path.display()),
+    )
+}
+
+/// Per-particle array `name` with `width` values per particle, checked against n.
+fn per_particle(path: &Path, name: &str, n: usize, width: usize) -> std::io::Result<Vec<f64>> {
+    let (_, v) = read_f64(path, name)?;
+    if v.len() == n * width {
+        Ok(v)
+    } else {
+        Err(invalid(path, name))
     }
-    npz.finish()
+}
+
+fn vectors(flat: &[f64]) -> Vec<nalgebra::Vector2<f64>> {
+    flat.chunks_exact(2).map(|c| nalgebra::Vector2::new(c[0], c[1])).collect()
+}
+
+/// Reads what [`RunOutput::write_checkpoint`] wrote.
+pub fn read_checkpoint(path: &Path) -> std::io::Result<Checkpoint> {
+    let (_, id) = read_u64(path, "id")?;
+    let n = id.len();
+    let counts = read_u64(path, "neighbour_count")?.1;
+    if counts.len() != n {
+        return Err(invalid(path, "neighbour_count"));
+    }
+    let particles = Particles {
+        id,
+        position: vectors(&per_particle(path, "position", n, 2)?),
+        velocity: vectors(&per_particle(path, "velocity", n, 2)?),
+        acceleration: vectors(&per_particle(path, "acceleration", n, 2)?),
+        mass: per_particle(path, "mass", n, 1)?,
+        h: per_particle(path, "h", n, 1)?,
+        density: per_particle(path, "density", n, 1)?,
+        pressure: per_particle(path, "pressure", n, 1)?,
+        sound_speed: per_particle(path, "sound_speed", n, 1)?,
+        internal_energy: per_particle(path, "internal_energy", n, 1)?,
+        internal_energy_rate: per_particle(path, "internal_energy_rate", n, 1)?,
+        neighbour_count: counts.iter().map(|&c| c as u32).collect(),
+        max_mu: per_particle(path, "max_mu", n, 1)?,
+    };
+    Ok(Checkpoint {
+        particles,
+        time: scalar_f64(path, "time")?,
+        step: scalar_u64(path, "step")?,
+        snapshots: scalar_u64(path, "snapshots")? as usize,
+    })
+}
+
+/// Reads a `snapshot_NNNN.npz` (time, step, particles); the fields a snapshot does
+/// not hold (acceleration, sound speed, neighbour counts, ...) are zero, and the
+/// internal energy too unless the snapshot has it.
+pub fn read_snapshot(path: &Path) -> std::io::Result<(Particles, f64, u64)> {
+    let (_, id) = read_u64(path, "id")?;
+    let n = id.len();
+    let internal_energy = match per_particle(path, "internal_energy", n, 1) {
+        Ok(u) => u,
+        Err(_) => vec![0.0; n],
+    };
+    let mut particles = Particles::new(
+        vectors(&per_particle(path, "position", n, 2)?),
+        vectors(&per_particle(path, "velocity", n, 2)?),
+        per_particle(path, "mass", n, 1)?,
+        per_particle(path, "h", n, 1)?,
+        internal_energy,
+    );
+    particles.id = id;
+    particles.density = per_particle(path, "density", n, 1)?;
+    particles.pressure = per_particle(path, "pressure", n, 1)?;
+    Ok((particles, scalar_f64(path, "time")?, scalar_u64(path, "step")?))
 }

@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use feather::run::{default_out_dir, run_scene, RunFailure, RunOptions};
 use feather::scene::{PotentialChoice, Scene, SchemeChoice};
-use feather_verify::galaxy::run_galaxy;
+use feather_verify::galaxy::{run_galaxy, GalaxyError};
 use feather_verify::problem::Mode;
 use feather_verify::problems::all;
 use feather_verify::sweep::{summarize, write_montage, Case, SweepFile};
@@ -36,6 +36,12 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Continue an interrupted run in the output folder from its last
+        /// checkpoint (written with every snapshot), bit for bit; the scene may
+        /// change only its end time, to a later one. Without a checkpoint the
+        /// run starts from t = 0.
+        #[arg(long)]
+        resume: bool,
     },
     /// Run the verification problems and judge them against their references.
     Verify {
@@ -115,7 +121,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, out, threads } => run(scene, out, threads),
+        Command::Run { scene, out, threads, resume } => run(scene, out, threads, resume),
         Command::Verify { quick: _, full, only, schemes, json, out, threads } => {
             verify(if full { Mode::Full } else { Mode::Quick }, only, schemes, json, out, threads)
         }
@@ -242,7 +248,7 @@ fn run_cases(cases: &[&Case], out: &std::path::Path, jobs: usize) -> Result<(), 
             scope.spawn(|| loop {
                 let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let Some(case) = cases.get(k) else { break };
-                match run_galaxy(&case.scene, &out.join(&case.name), false) {
+                match run_galaxy(&case.scene, &out.join(&case.name), false, false) {
                     Ok(result) => eprintln!(
                         "case {} of {} done: {} ({} steps, {:.1} s)",
                         k + 1,
@@ -265,8 +271,8 @@ fn run_cases(cases: &[&Case], out: &std::path::Path, jobs: usize) -> Result<(), 
 }
 
 /// A galaxy scene runs with its analysis: maps, L(t)/L(0), shear and spur numbers.
-fn run_galaxy_scene(scene: &Scene, out: &std::path::Path) -> ExitCode {
-    match run_galaxy(scene, out, true) {
+fn run_galaxy_scene(scene: &Scene, out: &std::path::Path, resume: bool) -> ExitCode {
+    match run_galaxy(scene, out, true, resume) {
         Ok(r) => {
             println!(
                 "Ran {} particles for {} steps to {:.1} Myr in {:.2} s wall on {} threads ({:.3e} particle-steps/s). \
@@ -285,6 +291,10 @@ fn run_galaxy_scene(scene: &Scene, out: &std::path::Path) -> ExitCode {
                 out.display()
             );
             ExitCode::SUCCESS
+        }
+        Err(e @ GalaxyError::Run(RunFailure::Resume(_))) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
         }
         Err(e) => {
             eprintln!("error: run stopped: {e}");
@@ -353,7 +363,7 @@ fn verify(
     }
 }
 
-fn run(scene_path: Option<PathBuf>, out: Option<PathBuf>, threads: Option<usize>) -> ExitCode {
+fn run(scene_path: Option<PathBuf>, out: Option<PathBuf>, threads: Option<usize>, resume: bool) -> ExitCode {
     let scene = match &scene_path {
         Some(path) => Scene::from_file(path),
         None => Scene::from_toml_str(DEFAULT_SCENE, "built-in default scene"),
@@ -370,9 +380,9 @@ fn run(scene_path: Option<PathBuf>, out: Option<PathBuf>, threads: Option<usize>
     }
     let out = out.unwrap_or_else(|| default_out_dir(&scene));
     if matches!(scene.potential, PotentialChoice::SpiralGalaxy(_)) && scene.hydro.enabled {
-        return run_galaxy_scene(&scene, &out);
+        return run_galaxy_scene(&scene, &out, resume);
     }
-    let options = RunOptions { out, progress: true };
+    let options = RunOptions { out, progress: true, resume };
     match run_scene(&scene, &options) {
         Ok(summary) => {
             println!("{}", summary.paragraph(rayon::current_num_threads()));
@@ -381,6 +391,10 @@ fn run(scene_path: Option<PathBuf>, out: Option<PathBuf>, threads: Option<usize>
         Err(e @ RunFailure::Stopped { .. }) => {
             eprintln!("error: run stopped: {e}");
             ExitCode::from(3)
+        }
+        Err(e @ RunFailure::Resume(_)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -103,7 +103,7 @@ fn run_case(
 ) -> Result<VortexRun, ProblemError> {
     let scene = scene(scheme, resolution, viscosity)?;
     let name = case_name(scheme, resolution, viscosity);
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false };
+    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
     let mut samples = Vec::new();
     let mut angular = [f64::NAN; 2];
     let summary = run_scene_observed(&scene, &options, &mut |o| {

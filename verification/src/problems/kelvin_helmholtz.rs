@@ -341,7 +341,7 @@ fn run_case(
 ) -> Result<Growth, ProblemError> {
     let scene = case.scene(setup, plan)?;
     let name = case.name();
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false };
+    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
     let mut amplitude = Vec::new();
     let mut maps = Vec::new();
     let summary = run_scene_observed(&scene, &options, &mut |o: &Observation<'_>| {

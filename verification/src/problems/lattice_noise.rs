@@ -208,7 +208,7 @@ impl Curve {
 fn run_case(setting: &Setting, scheme: SchemeChoice, plan: &Plan, context: &Context) -> Result<Curve, ProblemError> {
     let scene = setting.scene(scheme, plan)?;
     let name = setting.case_name(scheme);
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false };
+    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
     let mut points = Vec::new();
     let summary = run_scene_observed(&scene, &options, &mut |observation| {
         points.push((observation.time, specific_kinetic_energy(observation.particles)));

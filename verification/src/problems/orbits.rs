@@ -344,7 +344,7 @@ fn run_orbit(
             positions.push(x);
         }
     };
-    let options = RunOptions { out: context.out_dir.join(&label), progress: false };
+    let options = RunOptions { out: context.out_dir.join(&label), progress: false, resume: false };
     let summary = run_scene_observed(&scene, &options, &mut observe)
         .map_err(|e| ProblemError(format!("{label}: run failed: {e}")))?;
     if let Some((step, time)) = time_mismatch {

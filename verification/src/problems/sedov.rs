@@ -131,7 +131,7 @@ fn run_case(
 ) -> Result<(Outcome, Cost), ProblemError> {
     let scene = scene(scheme, resolution, viscosity)?;
     let name = case_name(scheme, resolution, viscosity);
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false };
+    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
     let started = Instant::now();
     let mut particles = Vec::new();
     let mut non_finite = 0;

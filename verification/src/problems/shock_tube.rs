@@ -70,7 +70,7 @@ impl TubeRun {
 /// Runs `scene`, keeping the particle states at the snapshot times in `times`.
 fn run_tube(scene: &Scene, context: &Context, label: &str, times: &[f64]) -> Result<TubeRun, ProblemError> {
     let out = context.out_dir.join(label);
-    let options = RunOptions { out, progress: false };
+    let options = RunOptions { out, progress: false, resume: false };
     let interface = match &scene.initial_conditions {
         feather::scene::InitialConditions::ShockTube(t) => t.interface,
         _ => unreachable!("shock-tube problems build shock-tube scenes"),
