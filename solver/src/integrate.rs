@@ -354,49 +354,45 @@ where
     }
 
     /// Re-sorts particles by cell, brings every neighbour count within the rule's
-    /// bounds, and builds the neighbour lists.
+    /// bounds, and builds the neighbour lists. Only the particles whose count
+    /// falls outside are counted again and listed again.
     fn update_neighbours(&mut self) -> Result<(), RunError> {
         let support = K::SUPPORT;
         let order = self.grid.build(&self.particles.position, &self.particles.h, support, &self.domain);
         self.particles.permute(order, &mut self.permute_scratch);
-        self.lists.build(&self.grid, &self.particles.position, &self.particles.h, support);
+        self.lists.build_own(&self.grid, &self.particles.position, &self.particles.h, support);
         let rule = self.smoothing;
-        let needs_fix = (0..self.particles.len()).any(|i| !rule.accepts(self.lists.own(i).len() as u32));
-        if needs_fix {
+        let lists = &self.lists;
+        let outside: Vec<usize> =
+            (0..self.particles.len()).into_par_iter().filter(|&i| !rule.accepts(lists.own(i).len() as u32)).collect();
+        if !outside.is_empty() {
             let grid = &self.grid;
             let p = &mut self.particles;
             let positions = &p.position;
-            let stuck =
-                p.h.par_iter_mut()
-                    .enumerate()
-                    .filter_map(|(i, h)| {
-                        let own = grid.count_within(&positions[i], support * *h, positions);
-                        if rule.accepts(own) {
-                            return None;
-                        }
-                        match rule.settle(*h, |trial| grid.count_within(&positions[i], support * trial, positions)) {
-                            Ok(settled) => {
-                                *h = settled;
-                                None
-                            }
-                            Err(count) => Some((i, count)),
-                        }
-                    })
-                    .min_by_key(|&(i, _)| i);
-            if let Some((i, count)) = stuck {
-                return Err(RunError::NeighbourCountStuck {
-                    id: p.id[i],
-                    count,
-                    min: rule.n_min,
-                    max: rule.n_max,
-                    time: self.time,
-                });
+            let settled: Vec<Result<f64, u32>> = outside
+                .par_iter()
+                .map(|&i| rule.settle(p.h[i], |trial| grid.count_within(&positions[i], support * trial, positions)))
+                .collect();
+            for (&i, result) in outside.iter().zip(&settled) {
+                match *result {
+                    Ok(h) => p.h[i] = h,
+                    Err(count) => {
+                        return Err(RunError::NeighbourCountStuck {
+                            id: p.id[i],
+                            count,
+                            min: rule.n_min,
+                            max: rule.n_max,
+                            time: self.time,
+                        })
+                    }
+                }
             }
         }
         self.check_periodic_reach()?;
-        if needs_fix {
-            self.lists.build(&self.grid, &self.particles.position, &self.particles.h, support);
+        if !outside.is_empty() {
+            self.lists.relist_own(&outside, &self.grid, &self.particles.position, &self.particles.h, support);
         }
+        self.lists.build_extra(&self.particles.h, support);
         Ok(())
     }
 

@@ -19,8 +19,9 @@
 //! need more than [`MAX_CELLS_PER_PARTICLE`] cells per particle, the grid covers the
 //! central 98 % of particles per axis instead, so memory stays O(N).
 //!
-//! All loops are gathers over particles in fixed chunks, concatenated in chunk
-//! order: the lists are identical for any number of threads.
+//! All loops are gathers over particles in fixed chunks, each chunk's lists
+//! built whole and in particle order: the lists are identical for any number of
+//! threads.
 
 use crate::domain::Domain;
 use nalgebra::Vector2;
@@ -216,18 +217,18 @@ impl NeighbourGrid {
         axes
     }
 
-    /// Calls `visit(j, r_ij_vector, r_ij^2)` for every particle j with
-    /// |x - x_j| < radius (minimum image on periodic axes). `positions` must be in
-    /// the sorted order of the last `build`.
+    /// Calls `run(start, end, image)` for every run `start..end` of sorted
+    /// particles that can lie within `radius` of x: the cells of each row that
+    /// the circle reaches. `image` is x moved by the run's periodic image offset,
+    /// so that `image - x_j` is the separation; `None` when the run spans a whole
+    /// periodic axis and the minimum image must be taken per pair.
     #[inline]
-    pub fn for_each_within(
+    fn for_each_candidate_run(
         &self,
         x: &Vector2<f64>,
         radius: f64,
-        positions: &[Vector2<f64>],
-        mut visit: impl FnMut(usize, Vector2<f64>, f64),
+        mut run: impl FnMut(usize, usize, Option<Vector2<f64>>),
     ) {
-        let domain = self.domain.as_ref().expect("grid queried before build");
         let [ax, ay] = self.axes;
         let r2max = radius * radius;
         for (ylo, yhi, y_shift) in ay.ranges(x.y, radius) {
@@ -250,31 +251,60 @@ impl NeighbourGrid {
                     }
                     let start = self.cell_start[row + xlo] as usize;
                     let end = self.cell_start[row + xhi] as usize;
-                    let candidates = positions[start..end].iter().enumerate();
-                    match (x_shift, y_shift) {
-                        (Some(sx), Some(sy)) => {
-                            let image = Vector2::new(x.x - sx, x.y - sy);
-                            for (j, pj) in candidates {
-                                let d = image - pj;
-                                let r2 = d.norm_squared();
-                                if r2 < r2max {
-                                    visit(start + j, d, r2);
-                                }
-                            }
-                        }
-                        _ => {
-                            for (j, pj) in candidates {
-                                let d = domain.separation(x, pj);
-                                let r2 = d.norm_squared();
-                                if r2 < r2max {
-                                    visit(start + j, d, r2);
-                                }
-                            }
-                        }
-                    }
+                    let image = match (x_shift, y_shift) {
+                        (Some(sx), Some(sy)) => Some(Vector2::new(x.x - sx, x.y - sy)),
+                        _ => None,
+                    };
+                    run(start, end, image);
                 }
             }
         }
+    }
+
+    /// Calls `visit(j, r_ij_vector, r_ij^2)` for every particle j with
+    /// |x - x_j| < radius (minimum image on periodic axes). `positions` must be in
+    /// the sorted order of the last `build`.
+    #[inline]
+    pub fn for_each_within(
+        &self,
+        x: &Vector2<f64>,
+        radius: f64,
+        positions: &[Vector2<f64>],
+        mut visit: impl FnMut(usize, Vector2<f64>, f64),
+    ) {
+        let domain = self.domain.as_ref().expect("grid queried before build");
+        let r2max = radius * radius;
+        self.for_each_candidate_run(x, radius, |start, end, image| {
+            for (j, pj) in positions[start..end].iter().enumerate() {
+                let d = match image {
+                    Some(image) => image - pj,
+                    None => domain.separation(x, pj),
+                };
+                let r2 = d.norm_squared();
+                if r2 < r2max {
+                    visit(start + j, d, r2);
+                }
+            }
+        });
+    }
+
+    /// Appends to `indices` every particle j with |x - x_j| < radius, and its
+    /// r_ij^2 to `r2`, in the order of [`Self::for_each_within`].
+    #[inline]
+    pub fn collect_within(
+        &self,
+        x: &Vector2<f64>,
+        radius: f64,
+        positions: &[Vector2<f64>],
+        indices: &mut Vec<u32>,
+        r2: &mut Vec<f64>,
+    ) {
+        let domain = self.domain.as_ref().expect("grid queried before build");
+        let r2max = radius * radius;
+        self.for_each_candidate_run(x, radius, |start, end, image| match image {
+            Some(image) => append_inside(positions, start..end, r2max, |pj| image - pj, indices, r2),
+            None => append_inside(positions, start..end, r2max, |pj| domain.separation(x, pj), indices, r2),
+        });
     }
 
     /// Number of particles with |x - x_j| < radius.
@@ -285,64 +315,165 @@ impl NeighbourGrid {
     }
 }
 
+/// Appends the candidates `run` of `positions` with r_ij^2 < `r2max` to
+/// `indices` and their r_ij^2 to `r2`. Every candidate is written and the write
+/// position advances only for those inside, so the loop has no data-dependent
+/// branch.
+#[inline]
+fn append_inside(
+    positions: &[Vector2<f64>],
+    run: std::ops::Range<usize>,
+    r2max: f64,
+    separation: impl Fn(&Vector2<f64>) -> Vector2<f64>,
+    indices: &mut Vec<u32>,
+    r2: &mut Vec<f64>,
+) {
+    let (base, base_r2) = (indices.len(), r2.len());
+    let start = run.start;
+    indices.resize(base + run.len(), 0);
+    r2.resize(base_r2 + run.len(), 0.0);
+    let (slots, slot_r2) = (&mut indices[base..], &mut r2[base_r2..]);
+    let mut kept = 0;
+    for (j, pj) in positions[run].iter().enumerate() {
+        let dist2 = separation(pj).norm_squared();
+        slots[kept] = (start + j) as u32;
+        slot_r2[kept] = dist2;
+        kept += usize::from(dist2 < r2max);
+    }
+    indices.truncate(base + kept);
+    r2.truncate(base_r2 + kept);
+}
+
 /// Compressed neighbour lists (see the module documentation).
 #[derive(Debug, Default)]
 pub struct NeighbourLists {
-    own_start: Vec<u32>,
-    own: Vec<u32>,
+    /// The own lists of particles `c * CHUNK..(c + 1) * CHUNK`, in chunk c, so
+    /// that they are built in parallel and never copied together.
+    chunks: Vec<ChunkLists>,
     extra_start: Vec<u32>,
     extra: Vec<u32>,
-    chunks: Vec<ChunkBuffer>,
     extra_pairs: Vec<(u32, u32)>,
     next_slot: Vec<u32>,
 }
 
 #[derive(Debug, Default)]
-struct ChunkBuffer {
-    indices: Vec<u32>,
-    counts: Vec<u32>,
+struct ChunkLists {
+    /// `own[start[k]..start[k + 1]]` is the own list of the chunk's k-th particle.
+    start: Vec<u32>,
+    own: Vec<u32>,
+    /// r_ij^2 of each entry of `own`.
+    r2: Vec<f64>,
+    /// Pairs (j, i) for the extra lists.
     pairs: Vec<(u32, u32)>,
+}
+
+impl ChunkLists {
+    /// Lists particles `first..end`, re-querying those in `relist` (sorted) and
+    /// copying the others' lists from `old`, or querying all when `old` is None.
+    #[allow(clippy::too_many_arguments)]
+    fn fill(
+        &mut self,
+        old: Option<&ChunkLists>,
+        relist: &[usize],
+        particles: std::ops::Range<usize>,
+        grid: &NeighbourGrid,
+        positions: &[Vector2<f64>],
+        h: &[f64],
+        support: f64,
+    ) {
+        self.start.clear();
+        self.start.push(0);
+        self.own.clear();
+        self.r2.clear();
+        let mut relist = relist.iter().peekable();
+        let first = particles.start;
+        for i in particles {
+            match old {
+                Some(old) if relist.next_if_eq(&&i).is_none() => {
+                    let k = i - first;
+                    let entries = old.start[k] as usize..old.start[k + 1] as usize;
+                    self.own.extend_from_slice(&old.own[entries.clone()]);
+                    self.r2.extend_from_slice(&old.r2[entries]);
+                }
+                _ => grid.collect_within(&positions[i], support * h[i], positions, &mut self.own, &mut self.r2),
+            }
+            self.start.push(self.own.len() as u32);
+        }
+    }
 }
 
 impl NeighbourLists {
     /// Builds the lists for particles sorted by the last `grid.build`.
     pub fn build(&mut self, grid: &NeighbourGrid, positions: &[Vector2<f64>], h: &[f64], support: f64) {
+        self.build_own(grid, positions, h, support);
+        self.build_extra(h, support);
+    }
+
+    /// The own lists alone; [`Self::build_extra`] must follow before
+    /// [`Self::extra`] or [`Self::all`] are used.
+    pub fn build_own(&mut self, grid: &NeighbourGrid, positions: &[Vector2<f64>], h: &[f64], support: f64) {
         let n = positions.len();
         let nchunks = n.div_ceil(CHUNK);
-        self.chunks.resize_with(nchunks, ChunkBuffer::default);
+        self.chunks.resize_with(nchunks, ChunkLists::default);
+        self.chunks.truncate(nchunks);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+            chunk.fill(None, &[], c * CHUNK..((c + 1) * CHUNK).min(n), grid, positions, h, support);
+        });
+    }
 
-        // Own lists, and the pairs (j, i) with S h_j <= r_ij < S h_i: i's own list
-        // holds j but j's does not hold i, so i goes into j's extra list.
-        self.chunks.par_iter_mut().enumerate().for_each(|(c, buf)| {
-            buf.indices.clear();
-            buf.counts.clear();
-            buf.pairs.clear();
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                let before = buf.indices.len();
-                grid.for_each_within(&positions[i], support * h[i], positions, |j, _, r2| {
-                    buf.indices.push(j as u32);
-                    let reach_j = support * h[j];
+    /// Lists particles `changed` (sorted, distinct) again after their smoothing
+    /// lengths changed, keeping every other own list: the same lists as
+    /// [`Self::build_own`] with the new `h`, at the cost of the changed ones.
+    pub fn relist_own(
+        &mut self,
+        changed: &[usize],
+        grid: &NeighbourGrid,
+        positions: &[Vector2<f64>],
+        h: &[f64],
+        support: f64,
+    ) {
+        let n = positions.len();
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+            let first = changed.partition_point(|&i| i < c * CHUNK);
+            let end = changed.partition_point(|&i| i < (c + 1) * CHUNK);
+            if first == end {
+                return;
+            }
+            let mut old = std::mem::take(chunk);
+            chunk.pairs = std::mem::take(&mut old.pairs);
+            chunk.fill(
+                Some(&old),
+                &changed[first..end],
+                c * CHUNK..((c + 1) * CHUNK).min(n),
+                grid,
+                positions,
+                h,
+                support,
+            );
+        });
+    }
+
+    /// The extra lists from the own lists: i goes into j's extra list for every
+    /// j in i's own list with S h_j <= r_ij (i's list holds j, j's does not hold i).
+    pub fn build_extra(&mut self, h: &[f64], support: f64) {
+        let n = h.len();
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+            chunk.pairs.clear();
+            for (k, entries) in chunk.start.windows(2).enumerate() {
+                let i = (c * CHUNK + k) as u32;
+                let entries = entries[0] as usize..entries[1] as usize;
+                for (&j, &r2) in chunk.own[entries.clone()].iter().zip(&chunk.r2[entries]) {
+                    let reach_j = support * h[j as usize];
                     if r2 >= reach_j * reach_j {
-                        buf.pairs.push((j as u32, i as u32));
+                        chunk.pairs.push((j, i));
                     }
-                });
-                buf.counts.push((buf.indices.len() - before) as u32);
+                }
             }
         });
-        self.own_start.clear();
-        self.own_start.push(0);
-        self.own.clear();
-        for buf in &self.chunks {
-            for &count in &buf.counts {
-                let last = *self.own_start.last().unwrap();
-                self.own_start.push(last + count);
-            }
-            self.own.extend_from_slice(&buf.indices);
-        }
 
         self.extra_pairs.clear();
-        for buf in &self.chunks {
-            self.extra_pairs.extend_from_slice(&buf.pairs);
+        for chunk in &self.chunks {
+            self.extra_pairs.extend_from_slice(&chunk.pairs);
         }
         self.extra_start.clear();
         self.extra_start.resize(n + 1, 0);
@@ -366,7 +497,9 @@ impl NeighbourLists {
     /// Particles j with r_ij < S h_i, self included, in grid order.
     #[inline]
     pub fn own(&self, i: usize) -> &[u32] {
-        &self.own[self.own_start[i] as usize..self.own_start[i + 1] as usize]
+        let chunk = &self.chunks[i / CHUNK];
+        let k = i % CHUNK;
+        &chunk.own[chunk.start[k] as usize..chunk.start[k + 1] as usize]
     }
 
     /// Particles j with S h_i <= r_ij < S h_j, in increasing index order.
@@ -383,6 +516,6 @@ impl NeighbourLists {
 
     /// Total number of stored (i, j) entries.
     pub fn total_pairs(&self) -> usize {
-        self.own.len() + self.extra.len()
+        self.chunks.iter().map(|chunk| chunk.own.len()).sum::<usize>() + self.extra.len()
     }
 }
