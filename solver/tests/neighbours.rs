@@ -88,6 +88,41 @@ proptest! {
     }
 }
 
+/// Listing again only the particles whose h changed gives exactly the lists of
+/// a full build with the new h: the same own and extra lists in the same order.
+/// Over 1000 particles, so the changed ones fall into several chunks.
+#[test]
+fn relisting_changed_particles_equals_a_full_build() {
+    let domain = Domain::periodic_box([0.0, 0.0], [1.0, 1.0]);
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(16));
+    let strategy = (particles(1000..1400, 0.0, 1.0, 0.05), prop::collection::vec((0..1000usize, 0.2..3.0f64), 1..40));
+    runner
+        .run(&strategy, |((position, mut h), changes)| {
+            let mut grid = NeighbourGrid::default();
+            let order = grid.build(&position, &h, SUPPORT, &domain).to_vec();
+            let position: Vec<_> = order.iter().map(|&k| position[k as usize]).collect();
+            h = order.iter().map(|&k| h[k as usize]).collect();
+            let mut relisted = NeighbourLists::default();
+            relisted.build(&grid, &position, &h, SUPPORT);
+            let mut changed: Vec<usize> = changes.iter().map(|&(i, _)| i).collect();
+            for &(i, factor) in &changes {
+                h[i] *= factor;
+            }
+            changed.sort_unstable();
+            changed.dedup();
+            relisted.relist_own(&changed, &grid, &position, &h, SUPPORT);
+            relisted.build_extra(&h, SUPPORT);
+            let mut full = NeighbourLists::default();
+            full.build(&grid, &position, &h, SUPPORT);
+            for i in 0..position.len() {
+                prop_assert_eq!(relisted.own(i), full.own(i), "own list of {}", i);
+                prop_assert_eq!(relisted.extra(i), full.extra(i), "extra list of {}", i);
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
 /// A particle one ulp below the top of a periodic axis, where (x - min) / width
 /// rounds up to the number of cells, must stay in the top cell (it once wrapped
 /// into cell 0 and dropped out of its neighbours' lists). Grids of 16 to 28 cells
