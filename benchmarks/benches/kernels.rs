@@ -70,7 +70,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "density", n);
             group.bench_function(BenchmarkId::new("cubic_spline", n), |b| {
-                b.iter(|| compute_density(&mut particles, sim.lists(), &sim.domain, CubicSpline2D))
+                b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D))
             });
             let position: Vec<[f32; 2]> = particles.position.iter().map(|p| [p.x as f32, p.y as f32]).collect();
             let mass: Vec<f32> = particles.mass.iter().map(|&m| m as f32).collect();
@@ -132,7 +132,7 @@ fn galaxy_disk(c: &mut Criterion) {
     bench_neighbour_search(&mut group, BenchmarkId::new("grid_and_pairs", n), &sim.particles, &sim.domain);
     let mut particles = sim.particles.clone();
     group.bench_function(BenchmarkId::new("density", n), |b| {
-        b.iter(|| compute_density(&mut particles, sim.lists(), &sim.domain, CubicSpline2D))
+        b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D))
     });
     let dt = sim.time_step().dt;
     group.bench_function(BenchmarkId::new("sph_kdk_step", n), |b| b.iter(|| sim.step(dt).expect("step")));

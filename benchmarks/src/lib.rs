@@ -80,7 +80,9 @@ pub fn evolved_disk(n: usize, myr: f64) -> (Particles, Domain, SpiralGalaxy, f64
 /// The density sum of `feather::hydro::compute_density` in single precision
 /// (positions relative to the box origin, 2D cubic spline of Monaghan 1992), to
 /// measure what f32 would gain in the density loop; f64 stays the solver's type.
-/// `lists` are the f64 run's own lists, so both loops sum the same pairs.
+/// `lists` are the f64 run's own lists, so both loops sum the same pairs; this
+/// one computes the separations in f32, where the f64 loop reads the r_ij^2
+/// stored with the lists.
 pub fn density_f32(
     position: &[[f32; 2]],
     mass: &[f32],

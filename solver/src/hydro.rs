@@ -15,18 +15,16 @@ use crate::scheme::{Scheme, Viscosity};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
-/// Density by summation over r_ij < S h_i, self included: `rho_i = sum_j m_j W(r_ij, h_i)`.
-/// Also records the neighbour count N_i.
-pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, domain: &Domain, kernel: K) {
-    let Particles { position, mass, h, density, neighbour_count, .. } = particles;
-    let (position, mass, h) = (&*position, &*mass, &*h);
+/// Density by summation over r_ij < S h_i, self included: `rho_i = sum_j m_j W(r_ij, h_i)`,
+/// with the r_ij the neighbour lists hold. Also records the neighbour count N_i.
+pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, kernel: K) {
+    let Particles { mass, h, density, neighbour_count, .. } = particles;
+    let (mass, h) = (&*mass, &*h);
     density.par_iter_mut().zip(neighbour_count.par_iter_mut()).enumerate().for_each(|(i, (rho, count))| {
-        let own = lists.own(i);
+        let (own, r2) = lists.own_with_r2(i);
         let mut sum = 0.0;
-        for &j in own {
-            let j = j as usize;
-            let r = domain.separation(&position[i], &position[j]).norm();
-            sum += mass[j] * kernel.w(r, h[i]);
+        for (&j, &r2) in own.iter().zip(r2) {
+            sum += mass[j as usize] * kernel.w(r2.sqrt(), h[i]);
         }
         *rho = sum;
         *count = own.len() as u32;

@@ -109,7 +109,7 @@ where
     ) -> Result<Self, RunError> {
         let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, true)?;
         sim.update_neighbours()?;
-        compute_density(&mut sim.particles, &sim.lists, &sim.domain, sim.model.kernel);
+        compute_density(&mut sim.particles, &sim.lists, sim.model.kernel);
         let energy = std::mem::take(&mut sim.particles.internal_energy);
         apply_equation_of_state(&mut sim.particles, &energy, sim.model.eos);
         sim.particles.internal_energy = energy;
@@ -286,7 +286,7 @@ where
         let p = &mut self.particles;
         p.h.par_iter_mut().zip(p.neighbour_count.par_iter()).for_each(|(h, &n)| *h = rule.adapt(*h, n));
         self.update_neighbours()?;
-        compute_density(&mut self.particles, &self.lists, &self.domain, self.model.kernel);
+        compute_density(&mut self.particles, &self.lists, self.model.kernel);
 
         let p = &self.particles;
         self.predicted_velocity.clear();

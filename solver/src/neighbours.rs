@@ -10,7 +10,8 @@
 //! r_ij < S max(h_i, h_j) (S = kernel support in units of h, 2 for the cubic spline):
 //! the *own* list r_ij < S h_i (self included; the density sum and the neighbour
 //! count use it) and the *extra* list S h_i <= r_ij < S h_j (the symmetric force
-//! needs it when a neighbour's kernel is wider).
+//! needs it when a neighbour's kernel is wider). The own lists keep each entry's
+//! r_ij^2, which the density sum reads instead of measuring the pair again.
 //!
 //! Periodic axes wrap cell indices; open axes cover the particles' bounding box and
 //! clamp cell coordinates to it. Clamping is monotone, so a query still visits every
@@ -500,6 +501,15 @@ impl NeighbourLists {
         let chunk = &self.chunks[i / CHUNK];
         let k = i % CHUNK;
         &chunk.own[chunk.start[k] as usize..chunk.start[k + 1] as usize]
+    }
+
+    /// The own list of i with r_ij^2 of each entry, as the grid measured it.
+    #[inline]
+    pub fn own_with_r2(&self, i: usize) -> (&[u32], &[f64]) {
+        let chunk = &self.chunks[i / CHUNK];
+        let k = i % CHUNK;
+        let entries = chunk.start[k] as usize..chunk.start[k + 1] as usize;
+        (&chunk.own[entries.clone()], &chunk.r2[entries])
     }
 
     /// Particles j with S h_i <= r_ij < S h_j, in increasing index order.
