@@ -9,6 +9,7 @@ use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourLists;
+use crate::pair_block::{NeighbourBlock, PairModel, PairParticle, PairSums};
 use crate::particles::Particles;
 use crate::potential::ExternalPotential;
 use crate::scheme::{Scheme, Viscosity};
@@ -22,9 +23,10 @@ pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLi
     let (mass, h) = (&*mass, &*h);
     density.par_iter_mut().zip(neighbour_count.par_iter_mut()).enumerate().for_each(|(i, (rho, count))| {
         let (own, r2) = lists.own_with_r2(i);
+        let inv_h = 1.0 / h[i];
         let mut sum = 0.0;
         for (&j, &r2) in own.iter().zip(r2) {
-            sum += mass[j as usize] * kernel.w(r2.sqrt(), h[i]);
+            sum += mass[j as usize] * kernel.w_inv(r2.sqrt(), inv_h);
         }
         *rho = sum;
         *count = own.len() as u32;
@@ -62,6 +64,10 @@ pub struct ForceModel<K, S, V, E, P> {
 /// Pairs are r_ij < S max(h_i, h_j) with the kernel-averaged gradient
 /// `gW_ij = 0.5 [grad_i W(r_ij, h_i) + grad_i W(r_ij, h_j)]`. The energy equation is
 /// `du_i/dt = sum_j m_j (P_i/rho_i^2 + Pi_ij/2) v_ij . gW_ij`.
+///
+/// The pair terms are evaluated in blocks of gathered neighbours
+/// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, and the
+/// kernel and the viscosity are branch-free, so the pair loop vectorises.
 pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
     viscosity_velocity: &[Vector2<f64>],
@@ -82,48 +88,35 @@ pub fn compute_forces<K, S, V, E, P>(
     } = particles;
     let (position, mass, h, density, pressure, sound_speed) =
         (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed);
-    let kernel = model.kernel;
+    let pair_particles: Vec<PairParticle> = (0..position.len())
+        .into_par_iter()
+        .map(|i| PairParticle {
+            position: position[i],
+            velocity: viscosity_velocity[i],
+            mass: mass[i],
+            h: h[i],
+            inv_h: 1.0 / h[i],
+            sound_speed: sound_speed[i],
+            density: density[i],
+            pressure: pressure[i],
+            inv_rho2: 1.0 / (density[i] * density[i]),
+            switch: if V::SHEAR_SWITCH { shear_switch[i] } else { 0.0 },
+        })
+        .collect();
+    let pair_model = PairModel { kernel: model.kernel, scheme: model.scheme, viscosity: model.viscosity };
     acceleration
         .par_iter_mut()
         .zip(internal_energy_rate.par_iter_mut())
         .zip(max_mu.par_iter_mut())
         .enumerate()
-        .for_each(|(i, ((acc, dudt), mu_max))| {
-            let (rho_i, p_i, c_i, h_i) = (density[i], pressure[i], sound_speed[i], h[i]);
-            let energy_pressure = p_i / (rho_i * rho_i);
-            let mut a = Vector2::zeros();
-            let mut du = 0.0;
-            let mut mu_i: f64 = 0.0;
-            for j in lists.all(i) {
-                if j == i {
-                    continue;
-                }
-                let d = domain.separation(&position[i], &position[j]);
-                let r2 = d.norm_squared();
-                let r = r2.sqrt();
-                let h_j = h[j];
-                let dwdr = 0.5 * (kernel.dw_dr(r, h_i) + kernel.dw_dr(r, h_j));
-                let grad = if r > 0.0 { d * (dwdr / r) } else { Vector2::zeros() };
-                let v_ij = viscosity_velocity[i] - viscosity_velocity[j];
-                let (mut pi_ij, mu) = model.viscosity.pair(
-                    v_ij.dot(&d),
-                    r2,
-                    0.5 * (h_i + h_j),
-                    0.5 * (c_i + sound_speed[j]),
-                    0.5 * (rho_i + density[j]),
-                );
-                if V::SHEAR_SWITCH {
-                    pi_ij *= 0.5 * (shear_switch[i] + shear_switch[j]);
-                }
-                mu_i = mu_i.max(mu);
-                let term = model.scheme.pressure_term(p_i, rho_i, pressure[j], density[j]) + pi_ij;
-                a -= grad * (mass[j] * term);
-                if E::EVOLVES_ENERGY {
-                    du += mass[j] * (energy_pressure + 0.5 * pi_ij) * v_ij.dot(&grad);
-                }
+        .for_each_init(Box::<NeighbourBlock>::default, |block, (i, ((acc, dudt), mu_max))| {
+            let centre = pair_particles[i];
+            let mut sums = PairSums::default();
+            for neighbours in [lists.own(i), lists.extra(i)] {
+                block.accumulate::<K, S, V, E>(&centre, neighbours, &pair_particles, domain, &pair_model, &mut sums);
             }
-            *acc = a + model.potential.acceleration(&position[i], time);
-            *dudt = du;
-            *mu_max = mu_i;
+            *acc = sums.acceleration + model.potential.acceleration(&position[i], time);
+            *dudt = sums.energy_rate;
+            *mu_max = sums.max_mu;
         });
 }

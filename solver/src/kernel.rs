@@ -3,6 +3,10 @@
 //! The default is the 2D cubic spline of Monaghan (1992, ARA&A 30, 543), eq. (2.5)
 //! in its 2D normalisation, as written in SPEC.md section 2. A Wendland kernel
 //! (Dehnen & Aly 2012) can be added as another type implementing [`Kernel`].
+//!
+//! A kernel is its dimensionless shape f(q), q = r/h, with `W(r, h) = NORM f(q) / h^2`.
+//! The hot loops call the `_inv` forms, which take 1/h so that a pair costs no
+//! division.
 
 /// A radially symmetric 2D smoothing kernel with compact support `SUPPORT * h`.
 pub trait Kernel: Sync + Send + Copy + 'static {
@@ -10,10 +14,32 @@ pub trait Kernel: Sync + Send + Copy + 'static {
     const SUPPORT: f64;
     /// Short name used in scenes and reports.
     const NAME: &'static str;
+    /// Normalisation: W(r, h) = NORM f(r/h) / h^2 integrates to 1 over the plane.
+    const NORM: f64;
+    /// The shape f(q), zero for q >= SUPPORT.
+    fn shape(&self, q: f64) -> f64;
+    /// df/dq.
+    fn shape_derivative(&self, q: f64) -> f64;
+    /// W(r, h) from `inv_h` = 1/h.
+    #[inline]
+    fn w_inv(&self, r: f64, inv_h: f64) -> f64 {
+        Self::NORM * inv_h * inv_h * self.shape(r * inv_h)
+    }
+    /// dW/dr at fixed h, from `inv_h` = 1/h.
+    #[inline]
+    fn dw_dr_inv(&self, r: f64, inv_h: f64) -> f64 {
+        Self::NORM * inv_h * inv_h * inv_h * self.shape_derivative(r * inv_h)
+    }
     /// W(r, h).
-    fn w(&self, r: f64, h: f64) -> f64;
+    #[inline]
+    fn w(&self, r: f64, h: f64) -> f64 {
+        self.w_inv(r, 1.0 / h)
+    }
     /// dW/dr at fixed h.
-    fn dw_dr(&self, r: f64, h: f64) -> f64;
+    #[inline]
+    fn dw_dr(&self, r: f64, h: f64) -> f64 {
+        self.dw_dr_inv(r, 1.0 / h)
+    }
     /// dW/dh at fixed r; in 2D, dW/dh = -(2 W + r dW/dr) / h.
     fn dw_dh(&self, r: f64, h: f64) -> f64 {
         -(2.0 * self.w(r, h) + r * self.dw_dr(r, h)) / h
@@ -21,41 +47,28 @@ pub trait Kernel: Sync + Send + Copy + 'static {
 }
 
 /// The 2D cubic spline (M4) kernel of Monaghan (1992), sigma = 10 / (7 pi), support 2h.
+///
+/// Its piecewise cubic `f = 1 - 1.5 q^2 + 0.75 q^3` (q < 1), `0.25 (2 - q)^3`
+/// (1 <= q < 2) is written as `0.25 max(2 - q, 0)^3 - max(1 - q, 0)^3`, the same
+/// polynomial on each piece, so that evaluating it needs no branch.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct CubicSpline2D;
-
-const CUBIC_SIGMA_2D: f64 = 10.0 / (7.0 * std::f64::consts::PI);
 
 impl Kernel for CubicSpline2D {
     const SUPPORT: f64 = 2.0;
     const NAME: &'static str = "cubic_spline";
+    const NORM: f64 = 10.0 / (7.0 * std::f64::consts::PI);
 
     #[inline]
-    fn w(&self, r: f64, h: f64) -> f64 {
-        let q = r / h;
-        let norm = CUBIC_SIGMA_2D / (h * h);
-        if q < 1.0 {
-            norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            norm * 0.25 * t * t * t
-        } else {
-            0.0
-        }
+    fn shape(&self, q: f64) -> f64 {
+        let (outer, inner) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        0.25 * outer * outer * outer - inner * inner * inner
     }
 
     #[inline]
-    fn dw_dr(&self, r: f64, h: f64) -> f64 {
-        let q = r / h;
-        let norm = CUBIC_SIGMA_2D / (h * h * h);
-        if q < 1.0 {
-            norm * (-3.0 * q + 2.25 * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            norm * (-0.75 * t * t)
-        } else {
-            0.0
-        }
+    fn shape_derivative(&self, q: f64) -> f64 {
+        let (outer, inner) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        -0.75 * outer * outer + 3.0 * inner * inner
     }
 }
 
@@ -101,6 +114,25 @@ mod tests {
             let scale = k.w(0.0, h) / h;
             assert!((fd_r - k.dw_dr(r, h)).abs() < 1e-6 * scale, "dW/dr at r = {r}");
             assert!((fd_h - k.dw_dh(r, h)).abs() < 1e-6 * scale, "dW/dh at r = {r}");
+        }
+    }
+
+    /// The branch-free shape is Monaghan's piecewise cubic and its derivative: the
+    /// same polynomials, so only rounding (a few ulp of values ~1) separates them.
+    #[test]
+    fn shape_is_the_piecewise_cubic() {
+        let k = CubicSpline2D;
+        for i in 0..=2500 {
+            let q = i as f64 * 1e-3;
+            let (f, df) = if q < 1.0 {
+                (1.0 - 1.5 * q * q + 0.75 * q * q * q, -3.0 * q + 2.25 * q * q)
+            } else if q < 2.0 {
+                (0.25 * (2.0 - q).powi(3), -0.75 * (2.0 - q).powi(2))
+            } else {
+                (0.0, 0.0)
+            };
+            assert!((k.shape(q) - f).abs() < 1e-14, "f at q = {q}");
+            assert!((k.shape_derivative(q) - df).abs() < 1e-14, "df/dq at q = {q}");
         }
     }
 

@@ -12,6 +12,7 @@ pub mod integrate;
 pub mod io;
 pub mod kernel;
 pub mod neighbours;
+pub mod pair_block;
 pub mod particles;
 pub mod potential;
 pub mod run;

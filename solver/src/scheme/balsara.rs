@@ -52,14 +52,14 @@ pub fn compute_shear_switch<K: Kernel>(
     switch.clear();
     switch.par_extend((0..particles.len()).into_par_iter().map(|i| {
         let (mut divergence, mut curl) = (0.0, 0.0);
+        let inv_h = 1.0 / h[i];
         for &j in lists.own(i) {
             let j = j as usize;
             let d = domain.separation(&position[i], &position[j]);
-            let r = d.norm();
-            if r == 0.0 {
-                continue;
-            }
-            let grad = d * (kernel.dw_dr(r, h[i]) / r);
+            let r2 = d.norm_squared();
+            let r = r2.sqrt();
+            let inv_r = if r2 > 0.0 { 1.0 / r } else { 0.0 };
+            let grad = d * (kernel.dw_dr_inv(r, inv_h) * inv_r);
             let v_ij = velocity[i] - velocity[j];
             divergence -= mass[j] * v_ij.dot(&grad);
             curl -= mass[j] * (v_ij.x * grad.y - v_ij.y * grad.x);

@@ -14,11 +14,13 @@ pub use rpsph::RelativePressureSph;
 pub use sph::StandardSph;
 pub use viscosity::{MonaghanViscosity, NoViscosity, Viscosity};
 
-/// The pressure term of the momentum equation, multiplying `-m_j gW_ij`.
+/// The pressure term of the momentum equation, multiplying `-m_j gW_ij`, from the
+/// pressures and the inverse squared densities 1/rho^2 (taken once per particle,
+/// so that a pair costs no division).
 pub trait Scheme: Sync + Send + Copy + 'static {
     const NAME: &'static str;
     /// Whether the pair forces are antisymmetric, so linear and angular momentum
     /// are conserved exactly.
     const CONSERVES_MOMENTUM: bool;
-    fn pressure_term(&self, p_i: f64, rho_i: f64, p_j: f64, rho_j: f64) -> f64;
+    fn pressure_term(&self, p_i: f64, inv_rho2_i: f64, p_j: f64, inv_rho2_j: f64) -> f64;
 }

@@ -17,7 +17,7 @@ impl Scheme for RelativePressureSph {
     const CONSERVES_MOMENTUM: bool = false;
 
     #[inline]
-    fn pressure_term(&self, p_i: f64, _rho_i: f64, p_j: f64, rho_j: f64) -> f64 {
-        (p_j - p_i) / (rho_j * rho_j)
+    fn pressure_term(&self, p_i: f64, _inv_rho2_i: f64, p_j: f64, inv_rho2_j: f64) -> f64 {
+        (p_j - p_i) * inv_rho2_j
     }
 }

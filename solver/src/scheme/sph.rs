@@ -13,7 +13,7 @@ impl Scheme for StandardSph {
     const CONSERVES_MOMENTUM: bool = true;
 
     #[inline]
-    fn pressure_term(&self, p_i: f64, rho_i: f64, p_j: f64, rho_j: f64) -> f64 {
-        p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j)
+    fn pressure_term(&self, p_i: f64, inv_rho2_i: f64, p_j: f64, inv_rho2_j: f64) -> f64 {
+        p_i * inv_rho2_i + p_j * inv_rho2_j
     }
 }

@@ -6,7 +6,8 @@
 //!                      Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij
 //! else                 Pi_ij = 0
 //! ```
-//! with arithmetic means h_ij, c_ij, rho_ij.
+//! with arithmetic means h_ij, c_ij, rho_ij. Taking `min(v_ij . r_ij, 0)` in mu_ij
+//! gives mu_ij = Pi_ij = 0 for receding pairs without a branch.
 
 /// The pair viscosity term Pi_ij and |mu_ij| (for the signal-speed time step).
 pub trait Viscosity: Sync + Send + Copy + 'static {
@@ -36,11 +37,8 @@ impl Viscosity for MonaghanViscosity {
 
     #[inline]
     fn pair(&self, r_dot_v: f64, r2: f64, h_ij: f64, c_ij: f64, rho_ij: f64) -> (f64, f64) {
-        if r_dot_v >= 0.0 {
-            return (0.0, 0.0);
-        }
-        let mu = h_ij * r_dot_v / (r2 + 0.01 * h_ij * h_ij);
-        ((-self.alpha * c_ij * mu + self.beta * mu * mu) / rho_ij, -mu)
+        let mu = h_ij * r_dot_v.min(0.0) / (r2 + 0.01 * h_ij * h_ij);
+        (mu * (self.beta * mu - self.alpha * c_ij) / rho_ij, -mu)
     }
 }
 

@@ -1,0 +1,299 @@
+//! The pair arithmetic of the force loop (SPEC.md section 4) over blocks of
+//! neighbours gathered into contiguous arrays.
+//!
+//! A particle's neighbours are scattered in memory; their fields are first copied
+//! into one [`NeighbourBlock`] of at most [`BLOCK`] entries, and the pair terms are
+//! then evaluated by a loop over those arrays with no index lookups and no
+//! branches, which the compiler turns into vector instructions. The terms are
+//! summed afterwards in list order, so the result is the same, bit for bit, as a
+//! pair-by-pair loop, and on x86-64 the AVX2 build of the same loop (chosen at run
+//! time) gives the same bits as the baseline one: both round every operation
+//! alike and neither fuses multiplies into adds.
+
+use crate::domain::Domain;
+use crate::eos::EquationOfState;
+use crate::kernel::Kernel;
+use crate::scheme::{Scheme, Viscosity};
+use nalgebra::Vector2;
+
+/// Neighbours per block.
+pub const BLOCK: usize = 64;
+
+/// The fields of one particle that a pair term reads, packed together so that
+/// gathering a neighbour reads one short run of memory.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PairParticle {
+    pub position: Vector2<f64>,
+    /// The velocity the viscosity sees (the predicted one, SPEC.md section 5).
+    pub velocity: Vector2<f64>,
+    pub mass: f64,
+    pub h: f64,
+    pub inv_h: f64,
+    pub sound_speed: f64,
+    pub density: f64,
+    pub pressure: f64,
+    pub inv_rho2: f64,
+    /// The Balsara switch (0 when the viscosity does not use it).
+    pub switch: f64,
+}
+
+/// The sums of the pair terms of one particle.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PairSums {
+    /// sum_j -m_j (pressure term + Pi_ij) gW_ij.
+    pub acceleration: Vector2<f64>,
+    /// sum_j m_j (P_i/rho_i^2 + Pi_ij/2) v_ij . gW_ij.
+    pub energy_rate: f64,
+    /// max_j |mu_ij|.
+    pub max_mu: f64,
+}
+
+/// The pair physics: kernel, scheme and viscosity (the equation of state enters
+/// as a type parameter only, for whether du/dt is wanted).
+#[derive(Debug, Clone, Copy)]
+pub struct PairModel<K, S, V> {
+    pub kernel: K,
+    pub scheme: S,
+    pub viscosity: V,
+}
+
+/// Up to [`BLOCK`] neighbours of one particle, field by field, with the pair
+/// terms of each once evaluated.
+#[derive(Debug, Clone)]
+pub struct NeighbourBlock {
+    len: usize,
+    dx: [f64; BLOCK],
+    dy: [f64; BLOCK],
+    dvx: [f64; BLOCK],
+    dvy: [f64; BLOCK],
+    mass: [f64; BLOCK],
+    h: [f64; BLOCK],
+    inv_h: [f64; BLOCK],
+    sound_speed: [f64; BLOCK],
+    density: [f64; BLOCK],
+    pressure: [f64; BLOCK],
+    inv_rho2: [f64; BLOCK],
+    switch: [f64; BLOCK],
+    ax: [f64; BLOCK],
+    ay: [f64; BLOCK],
+    du: [f64; BLOCK],
+    mu: [f64; BLOCK],
+}
+
+impl Default for NeighbourBlock {
+    fn default() -> Self {
+        let zeros = [0.0; BLOCK];
+        Self {
+            len: 0,
+            dx: zeros,
+            dy: zeros,
+            dvx: zeros,
+            dvy: zeros,
+            mass: zeros,
+            h: zeros,
+            inv_h: zeros,
+            sound_speed: zeros,
+            density: zeros,
+            pressure: zeros,
+            inv_rho2: zeros,
+            switch: zeros,
+            ax: zeros,
+            ay: zeros,
+            du: zeros,
+            mu: zeros,
+        }
+    }
+}
+
+impl NeighbourBlock {
+    /// Adds the pair terms of `centre` with every neighbour in `neighbours` (any
+    /// length) to `sums`, block by block, in list order.
+    #[allow(clippy::too_many_arguments)]
+    pub fn accumulate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+        &mut self,
+        centre: &PairParticle,
+        neighbours: &[u32],
+        particles: &[PairParticle],
+        domain: &Domain,
+        model: &PairModel<K, S, V>,
+        sums: &mut PairSums,
+    ) {
+        for block in neighbours.chunks(BLOCK) {
+            self.gather(centre, block, particles, domain);
+            self.evaluate_dispatch::<K, S, V, E>(centre, model);
+            for k in 0..self.len {
+                sums.acceleration.x += self.ax[k];
+                sums.acceleration.y += self.ay[k];
+                if E::EVOLVES_ENERGY {
+                    sums.energy_rate += self.du[k];
+                }
+                sums.max_mu = sums.max_mu.max(self.mu[k]);
+            }
+        }
+    }
+
+    fn gather(&mut self, centre: &PairParticle, block: &[u32], particles: &[PairParticle], domain: &Domain) {
+        self.len = block.len();
+        for (k, &j) in block.iter().enumerate().take(BLOCK) {
+            let p = &particles[j as usize];
+            let d = domain.separation(&centre.position, &p.position);
+            let dv = centre.velocity - p.velocity;
+            self.dx[k] = d.x;
+            self.dy[k] = d.y;
+            self.dvx[k] = dv.x;
+            self.dvy[k] = dv.y;
+            self.mass[k] = p.mass;
+            self.h[k] = p.h;
+            self.inv_h[k] = p.inv_h;
+            self.sound_speed[k] = p.sound_speed;
+            self.density[k] = p.density;
+            self.pressure[k] = p.pressure;
+            self.inv_rho2[k] = p.inv_rho2;
+            self.switch[k] = p.switch;
+        }
+    }
+
+    #[inline]
+    fn evaluate_dispatch<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+        &mut self,
+        centre: &PairParticle,
+        model: &PairModel<K, S, V>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked on the line above.
+            unsafe { self.evaluate_avx2::<K, S, V, E>(centre, model) };
+            return;
+        }
+        self.evaluate::<K, S, V, E>(centre, model);
+    }
+
+    /// [`Self::evaluate`] compiled for AVX2 (four f64 lanes instead of two).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_avx2<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+        &mut self,
+        centre: &PairParticle,
+        model: &PairModel<K, S, V>,
+    ) {
+        self.evaluate::<K, S, V, E>(centre, model);
+    }
+
+    /// The pair terms of every gathered neighbour: SPEC.md section 4 with the
+    /// kernel-averaged gradient `gW_ij = 0.5 [grad W(r_ij, h_i) + grad W(r_ij, h_j)]`.
+    /// The self pair (r_ij = 0, v_ij = 0) gives exact zeros.
+    #[inline(always)]
+    fn evaluate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+        &mut self,
+        centre: &PairParticle,
+        model: &PairModel<K, S, V>,
+    ) {
+        let n = self.len.min(BLOCK);
+        let energy_pressure = centre.pressure * centre.inv_rho2;
+        for k in 0..n {
+            let (dx, dy) = (self.dx[k], self.dy[k]);
+            let r2 = dx * dx + dy * dy;
+            let r = r2.sqrt();
+            let inv_r = if r2 > 0.0 { 1.0 / r } else { 0.0 };
+            let dwdr = 0.5 * (model.kernel.dw_dr_inv(r, centre.inv_h) + model.kernel.dw_dr_inv(r, self.inv_h[k]));
+            let (gx, gy) = (dx * (dwdr * inv_r), dy * (dwdr * inv_r));
+            let (mut pi_ij, mu) = model.viscosity.pair(
+                self.dvx[k] * dx + self.dvy[k] * dy,
+                r2,
+                0.5 * (centre.h + self.h[k]),
+                0.5 * (centre.sound_speed + self.sound_speed[k]),
+                0.5 * (centre.density + self.density[k]),
+            );
+            if V::SHEAR_SWITCH {
+                pi_ij *= 0.5 * (centre.switch + self.switch[k]);
+            }
+            let term = model.scheme.pressure_term(centre.pressure, centre.inv_rho2, self.pressure[k], self.inv_rho2[k])
+                + pi_ij;
+            let weight = self.mass[k] * term;
+            self.ax[k] = -(gx * weight);
+            self.ay[k] = -(gy * weight);
+            if E::EVOLVES_ENERGY {
+                self.du[k] = self.mass[k] * (energy_pressure + 0.5 * pi_ij) * (self.dvx[k] * gx + self.dvy[k] * gy);
+            }
+            self.mu[k] = mu;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eos::IdealGas;
+    use crate::kernel::CubicSpline2D;
+    use crate::scheme::{BalsaraSwitch, MonaghanViscosity, StandardSph};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    type Model = PairModel<CubicSpline2D, StandardSph, BalsaraSwitch<MonaghanViscosity>>;
+
+    fn random_particle(rng: &mut ChaCha8Rng) -> PairParticle {
+        let h = rng.random_range(0.5..2.0);
+        let density = rng.random_range(0.5..2.0);
+        PairParticle {
+            position: Vector2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)),
+            velocity: Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)),
+            mass: rng.random_range(0.5..1.5),
+            h,
+            inv_h: 1.0 / h,
+            sound_speed: rng.random_range(0.5..1.5),
+            density,
+            pressure: rng.random_range(0.5..1.5),
+            inv_rho2: 1.0 / (density * density),
+            switch: rng.random_range(0.0..1.0),
+        }
+    }
+
+    fn model() -> Model {
+        PairModel {
+            kernel: CubicSpline2D,
+            scheme: StandardSph,
+            viscosity: BalsaraSwitch(MonaghanViscosity { alpha: 1.0, beta: 2.0 }),
+        }
+    }
+
+    /// The AVX2 build of the pair loop gives the same bits as the baseline build,
+    /// which the thread- and machine-independence of the results relies on.
+    #[test]
+    fn avx2_and_baseline_pair_terms_are_identical() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: nothing to compare");
+            return;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let particles: Vec<PairParticle> = (0..BLOCK).map(|_| random_particle(&mut rng)).collect();
+        let neighbours: Vec<u32> = (0..BLOCK as u32).collect();
+        let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
+        let centre = random_particle(&mut rng);
+        let (mut baseline, mut avx2) = (NeighbourBlock::default(), NeighbourBlock::default());
+        baseline.gather(&centre, &neighbours, &particles, &domain);
+        avx2.gather(&centre, &neighbours, &particles, &domain);
+        baseline.evaluate::<_, _, _, IdealGas>(&centre, &model());
+        // SAFETY: AVX2 support was checked above.
+        unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas>(&centre, &model()) };
+        for k in 0..BLOCK {
+            for (a, b) in
+                [(baseline.ax, avx2.ax), (baseline.ay, avx2.ay), (baseline.du, avx2.du), (baseline.mu, avx2.mu)]
+            {
+                assert_eq!(a[k].to_bits(), b[k].to_bits(), "pair {k}");
+            }
+        }
+        assert!(baseline.ax.iter().any(|&a| a != 0.0), "the test pairs must interact");
+    }
+
+    /// A particle's own entry in its list (r = 0, v = 0) adds nothing.
+    #[test]
+    fn self_pair_adds_exact_zeros() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let centre = random_particle(&mut rng);
+        let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
+        let mut block = NeighbourBlock::default();
+        let mut sums = PairSums::default();
+        block.accumulate::<_, _, _, IdealGas>(&centre, &[0], &[centre], &domain, &model(), &mut sums);
+        assert_eq!((sums.acceleration, sums.energy_rate, sums.max_mu), (Vector2::zeros(), 0.0, 0.0));
+    }
+}
