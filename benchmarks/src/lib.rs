@@ -78,7 +78,8 @@ pub fn evolved_disk(n: usize, myr: f64) -> (Particles, Domain, SpiralGalaxy, f64
 }
 
 /// The density sum of `feather::hydro::compute_density` in single precision
-/// (positions relative to the box origin, 2D cubic spline of Monaghan 1992), to
+/// (positions relative to the box origin, 2D cubic spline of Monaghan 1992 in the
+/// branch-free form of `feather::kernel::CubicSpline2D`), to
 /// measure what f32 would gain in the density loop; f64 stays the solver's type.
 /// `lists` are the f64 run's own lists, so both loops sum the same pairs; this
 /// one computes the separations in f32, where the f64 loop reads the r_ij^2
@@ -113,13 +114,8 @@ pub fn density_f32(
                 };
                 let (dx, dy) = (min_image(xi - xj), min_image(yi - yj));
                 let q = (dx * dx + dy * dy).sqrt() * inv_h;
-                let w = if q < 1.0 {
-                    1.0 - 1.5 * q * q + 0.75 * q * q * q
-                } else if q < 2.0 {
-                    0.25 * (2.0 - q) * (2.0 - q) * (2.0 - q)
-                } else {
-                    0.0
-                };
+                let (outer, inner) = ((2.0 - q).max(0.0), (1.0 - q).max(0.0));
+                let w = 0.25 * outer * outer * outer - inner * inner * inner;
                 sum += mass[j as usize] * norm * w;
             }
             sum
