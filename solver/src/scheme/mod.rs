@@ -1,8 +1,8 @@
 //! SPH formulations: one type per scheme, one file per paper.
 //!
 //! A [`Scheme`] supplies the pressure part of the pair force; the shared force loop
-//! (`crate::force`) adds the kernel-averaged gradient, the artificial viscosity and
-//! the external potential.
+//! (`crate::hydro::compute_forces`, its pair terms in `crate::pair_block`) adds the
+//! kernel-averaged gradient, the artificial viscosity and the external potential.
 
 pub mod balsara;
 pub mod rpsph;
