@@ -9,6 +9,7 @@
 //! `FEATHER_BENCH_SIZES=10000,100000` limits the box sizes (default all three).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use feather::active::Active;
 use feather::eos::Isothermal;
 use feather::hydro::{compute_density, compute_forces, ForceModel};
 use feather::integrate::{Simulation, TimeStepping};
@@ -70,7 +71,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "density", n);
             group.bench_function(BenchmarkId::new("cubic_spline", n), |b| {
-                b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D))
+                b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D, Active::All))
             });
             let position: Vec<[f32; 2]> = particles.position.iter().map(|p| [p.x as f32, p.y as f32]).collect();
             let mass: Vec<f32> = particles.mass.iter().map(|&m| m as f32).collect();
@@ -101,10 +102,14 @@ fn uniform_box(c: &mut Criterion) {
                 potential: feather::potential::NoPotential,
             };
             group.bench_function(BenchmarkId::new("sph_monaghan", n), |b| {
-                b.iter(|| compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &sph, 0.0))
+                b.iter(|| {
+                    compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &sph, 0.0, Active::All)
+                })
             });
             group.bench_function(BenchmarkId::new("rpsph_monaghan", n), |b| {
-                b.iter(|| compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &rpsph, 0.0))
+                b.iter(|| {
+                    compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &rpsph, 0.0, Active::All)
+                })
             });
         }
         {
@@ -132,7 +137,7 @@ fn galaxy_disk(c: &mut Criterion) {
     bench_neighbour_search(&mut group, BenchmarkId::new("grid_and_pairs", n), &sim.particles, &sim.domain);
     let mut particles = sim.particles.clone();
     group.bench_function(BenchmarkId::new("density", n), |b| {
-        b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D))
+        b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D, Active::All))
     });
     let dt = sim.time_step().dt;
     group.bench_function(BenchmarkId::new("sph_kdk_step", n), |b| b.iter(|| sim.step(dt).expect("step")));

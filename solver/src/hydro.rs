@@ -5,6 +5,7 @@
 //! Each particle gathers over its own neighbours in list order, so the results do
 //! not depend on the number of threads.
 
+use crate::active::{evaluate, evaluate_with, Active};
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::kernel::Kernel;
@@ -17,34 +18,42 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 
 /// Density by summation over r_ij < S h_i, self included: `rho_i = sum_j m_j W(r_ij, h_i)`,
-/// with the r_ij the neighbour lists hold. Also records the neighbour count N_i.
-pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, kernel: K) {
+/// with the r_ij the neighbour lists hold, for the `active` particles. Also
+/// records their neighbour counts N_i.
+pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, kernel: K, active: Active<'_>) {
     let Particles { mass, h, density, neighbour_count, .. } = particles;
     let (mass, h) = (&*mass, &*h);
-    density.par_iter_mut().zip(neighbour_count.par_iter_mut()).enumerate().for_each(|(i, (rho, count))| {
+    let sum = |i: usize| {
         let (own, r2) = lists.own_with_r2(i);
         let inv_h = 1.0 / h[i];
         let mut sum = 0.0;
         for (&j, &r2) in own.iter().zip(r2) {
             sum += mass[j as usize] * kernel.w_inv(r2.sqrt(), inv_h);
         }
-        *rho = sum;
-        *count = own.len() as u32;
+        (sum, own.len() as u32)
+    };
+    evaluate(active, h.len(), sum, |i, (rho, count)| {
+        density[i] = rho;
+        neighbour_count[i] = count;
     });
 }
 
-/// Pressure and sound speed from density and the given specific internal energy
-/// (the particles' own, or a predicted one).
-pub fn apply_equation_of_state<E: EquationOfState>(particles: &mut Particles, internal_energy: &[f64], eos: E) {
+/// Pressure and sound speed of the `active` particles from density and the given
+/// specific internal energy (the particles' own, or a predicted one).
+pub fn apply_equation_of_state<E: EquationOfState>(
+    particles: &mut Particles,
+    internal_energy: &[f64],
+    eos: E,
+    active: Active<'_>,
+) {
     let Particles { density, pressure, sound_speed, .. } = particles;
-    pressure
-        .par_iter_mut()
-        .zip(sound_speed.par_iter_mut())
-        .zip(density.par_iter().zip(internal_energy.par_iter()))
-        .for_each(|((p, c), (&rho, &u))| {
-            *p = eos.pressure(rho, u);
-            *c = eos.sound_speed(rho, u);
-        });
+    let density = &*density;
+    let state =
+        |i: usize| (eos.pressure(density[i], internal_energy[i]), eos.sound_speed(density[i], internal_energy[i]));
+    evaluate(active, density.len(), state, |i, (p, c)| {
+        pressure[i] = p;
+        sound_speed[i] = c;
+    });
 }
 
 /// Everything the force loop needs besides the particles.
@@ -56,7 +65,8 @@ pub struct ForceModel<K, S, V, E, P> {
     pub potential: P,
 }
 
-/// Accelerations, du/dt (ideal gas only) and max_j |mu_ij|, with the viscosity
+/// Accelerations, du/dt (ideal gas only) and max_j |mu_ij| of the `active`
+/// particles (their neighbours may be any), with the viscosity
 /// evaluated at `viscosity_velocity` (the predicted velocity, SPEC.md section 5)
 /// and, for a viscosity with the shear switch, scaled by (f_i + f_j)/2 of
 /// `shear_switch` (not read otherwise).
@@ -68,6 +78,7 @@ pub struct ForceModel<K, S, V, E, P> {
 /// The pair terms are evaluated in blocks of gathered neighbours
 /// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, and the
 /// kernel and the viscosity are branch-free, so the pair loop vectorises.
+#[allow(clippy::too_many_arguments)]
 pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
     viscosity_velocity: &[Vector2<f64>],
@@ -76,6 +87,7 @@ pub fn compute_forces<K, S, V, E, P>(
     domain: &Domain,
     model: &ForceModel<K, S, V, E, P>,
     time: f64,
+    active: Active<'_>,
 ) where
     K: Kernel,
     S: Scheme,
@@ -104,19 +116,17 @@ pub fn compute_forces<K, S, V, E, P>(
         })
         .collect();
     let pair_model = PairModel { kernel: model.kernel, scheme: model.scheme, viscosity: model.viscosity };
-    acceleration
-        .par_iter_mut()
-        .zip(internal_energy_rate.par_iter_mut())
-        .zip(max_mu.par_iter_mut())
-        .enumerate()
-        .for_each_init(Box::<NeighbourBlock>::default, |block, (i, ((acc, dudt), mu_max))| {
-            let centre = pair_particles[i];
-            let mut sums = PairSums::default();
-            for neighbours in [lists.own(i), lists.extra(i)] {
-                block.accumulate::<K, S, V, E>(&centre, neighbours, &pair_particles, domain, &pair_model, &mut sums);
-            }
-            *acc = sums.acceleration + model.potential.acceleration(&position[i], time);
-            *dudt = sums.energy_rate;
-            *mu_max = sums.max_mu;
-        });
+    let pair_sums = |block: &mut Box<NeighbourBlock>, i: usize| {
+        let centre = pair_particles[i];
+        let mut sums = PairSums::default();
+        for neighbours in [lists.own(i), lists.extra(i)] {
+            block.accumulate::<K, S, V, E>(&centre, neighbours, &pair_particles, domain, &pair_model, &mut sums);
+        }
+        (sums.acceleration + model.potential.acceleration(&position[i], time), sums.energy_rate, sums.max_mu)
+    };
+    evaluate_with(active, position.len(), Box::<NeighbourBlock>::default, pair_sums, |i, (a, dudt, mu)| {
+        acceleration[i] = a;
+        internal_energy_rate[i] = dudt;
+        max_mu[i] = mu;
+    });
 }

@@ -2,6 +2,7 @@
 //! (Wada & Koda 2004) and relative-pressure SPH (Abel 2011). See SPEC.md for the
 //! equations each module implements.
 
+pub mod active;
 pub mod analysis;
 pub mod diagnostics;
 pub mod domain;
@@ -19,3 +20,4 @@ pub mod run;
 pub mod scene;
 pub mod scheme;
 pub mod smoothing;
+pub mod timebins;

@@ -49,6 +49,9 @@ pub struct RunSummary {
     pub steps: u64,
     /// Steps this invocation took (`steps` less the checkpoint's on a resume).
     pub steps_run: u64,
+    /// Particle updates this invocation made: `particles x steps_run` with one
+    /// global step, fewer with individual steps.
+    pub particle_updates: u64,
     /// Wall time of this invocation.
     pub wall_seconds: f64,
     pub initial: Totals,
@@ -67,8 +70,9 @@ pub struct RunSummary {
 }
 
 impl RunSummary {
+    /// Particle updates per second of wall time.
     pub fn particle_steps_per_second(&self) -> f64 {
-        self.particles as f64 * self.steps_run as f64 / self.wall_seconds
+        self.particle_updates as f64 / self.wall_seconds
     }
 
     /// One paragraph for the terminal.
@@ -438,6 +442,7 @@ where
         particles: sim.particles.len(),
         steps: sim.steps,
         steps_run: sim.steps - steps_before,
+        particle_updates: sim.particle_updates,
         wall_seconds: start.elapsed().as_secs_f64(),
         initial,
         last,

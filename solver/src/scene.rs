@@ -12,7 +12,7 @@ use crate::eos::sound_speed_of_temperature;
 use crate::ic::disk::Placement;
 use crate::ic::lattice::LatticeKind;
 use crate::ic::shear_layers::Layer;
-use crate::integrate::TimeStepping;
+use crate::integrate::{IndividualSteps, TimeStepping};
 use crate::potential::SpiralGalaxy;
 use crate::smoothing::NeighbourCountRule;
 use serde::{Deserialize, Serialize};
@@ -489,6 +489,38 @@ pub struct Time {
     /// Floor on the step; default 1e-9 of the end time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt_min: Option<f64>,
+    /// One global step, or individual steps in power-of-two bins.
+    #[serde(default, skip_serializing_if = "Steps::is_global")]
+    pub steps: Steps,
+    /// With individual steps: the Saitoh & Makino (2009) time-step limiter.
+    #[serde(default = "default_limiter", skip_serializing_if = "is_default_limiter")]
+    pub limiter: bool,
+}
+
+/// How particles share the time step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Steps {
+    /// Every particle takes the smallest step any particle needs.
+    #[default]
+    Global,
+    /// Each particle takes its own step, a power-of-two fraction of a block
+    /// (`feather::timebins`).
+    Individual,
+}
+
+impl Steps {
+    fn is_global(&self) -> bool {
+        *self == Steps::Global
+    }
+}
+
+fn default_limiter() -> bool {
+    true
+}
+
+fn is_default_limiter(limiter: &bool) -> bool {
+    *limiter == default_limiter()
 }
 
 fn default_courant() -> f64 {
@@ -567,6 +599,10 @@ impl Scene {
             acceleration_factor: self.time.acceleration_factor,
             dt_max: self.time.dt_max,
             dt_min: self.time.dt_min.unwrap_or(0.0),
+            individual: match self.time.steps {
+                Steps::Global => None,
+                Steps::Individual => Some(IndividualSteps { limiter: self.time.limiter }),
+            },
         }
     }
 
@@ -669,6 +705,10 @@ impl Scene {
                 "time.dt_max: required with [hydro] enabled = false (test particles take the fixed step dt_max)"
                     .to_string(),
             );
+        }
+        if !self.hydro.enabled && self.time.steps == Steps::Individual {
+            return Err("time.steps: \"individual\" needs [hydro] enabled = true (test particles take one fixed step)"
+                .to_string());
         }
         if let PotentialChoice::SpiralGalaxy(g) = &self.potential {
             positive("potential.core_radius", g.core_radius)?;

@@ -5,9 +5,15 @@
 //! re-sort and neighbour lists, density, pressure from the predicted internal
 //! energy, forces with the viscosity at the predicted velocity `v + dt a`, half kick.
 //!
+//! With individual time steps the same step runs per particle in power-of-two
+//! bins within a block ([`block`]).
+//!
 //! Test particles ([`Simulation::new_test_particles`]) take the same step with the
 //! middle replaced by the external acceleration `a_ext(r, t)` alone, at a fixed step.
 
+mod block;
+
+use crate::active::Active;
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel};
@@ -35,12 +41,23 @@ pub struct TimeStepping {
     pub dt_max: Option<f64>,
     /// Floor: a step below it stops the run.
     pub dt_min: f64,
+    /// Individual time steps in power-of-two bins ([`block`]); `None`: one global step.
+    pub individual: Option<IndividualSteps>,
 }
 
 impl Default for TimeStepping {
     fn default() -> Self {
-        Self { courant: 0.3, acceleration_factor: 0.25, dt_max: None, dt_min: 1e-12 }
+        Self { courant: 0.3, acceleration_factor: 0.25, dt_max: None, dt_min: 1e-12, individual: None }
     }
+}
+
+/// Options of individual time steps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IndividualSteps {
+    /// The Saitoh & Makino (2009) limiter: steps within 4x of the neighbours',
+    /// and neighbours of a particle on a much shorter step woken at once.
+    pub limiter: bool,
 }
 
 /// Why a run stopped early. Each names the particle (stable id), what went wrong
@@ -78,7 +95,10 @@ pub struct Simulation<K, S, V, E, P> {
     pub smoothing: NeighbourCountRule,
     pub stepping: TimeStepping,
     pub time: f64,
+    /// Steps taken: global steps, or substeps of individual steps.
     pub steps: u64,
+    /// Particle updates (force evaluations of one particle) over all steps.
+    pub particle_updates: u64,
     /// Whether the SPH terms run (false: test particles).
     hydro: bool,
     grid: NeighbourGrid,
@@ -88,6 +108,8 @@ pub struct Simulation<K, S, V, E, P> {
     /// Balsara switch f_i, in the particles' current order (viscosities with the switch only).
     shear_switch: Vec<f64>,
     predicted_energy: Vec<f64>,
+    /// The particles' steps within the current block (individual time steps only).
+    timeline: Option<block::Timeline>,
 }
 
 impl<K, S, V, E, P> Simulation<K, S, V, E, P>
@@ -109,12 +131,10 @@ where
     ) -> Result<Self, RunError> {
         let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, true)?;
         sim.update_neighbours()?;
-        compute_density(&mut sim.particles, &sim.lists, sim.model.kernel);
-        let energy = std::mem::take(&mut sim.particles.internal_energy);
-        apply_equation_of_state(&mut sim.particles, &energy, sim.model.eos);
-        sim.particles.internal_energy = energy;
+        compute_density(&mut sim.particles, &sim.lists, sim.model.kernel, Active::All);
+        sim.apply_internal_energy(Active::All);
         sim.predicted_velocity.clone_from(&sim.particles.velocity);
-        sim.forces();
+        sim.forces(Active::All);
         sim.check_finite()?;
         Ok(sim)
     }
@@ -176,6 +196,7 @@ where
             stepping,
             time,
             steps: 0,
+            particle_updates: 0,
             hydro,
             grid: NeighbourGrid::default(),
             lists: NeighbourLists::default(),
@@ -183,6 +204,7 @@ where
             predicted_velocity: Vec::new(),
             shear_switch: Vec::new(),
             predicted_energy: Vec::new(),
+            timeline: None,
         };
         for p in sim.particles.position.iter_mut() {
             sim.domain.wrap(p);
@@ -204,36 +226,48 @@ where
 
     /// `dt = min_i min(C h_i / (c_i + 1.2 (alpha c_i + beta max_j |mu_ij|)), C_a sqrt(h_i / |a_i|))`,
     /// capped by `dt_max`; for test particles `dt_max` itself.
+    /// With individual steps, the length of the next block instead: the longest
+    /// step any particle may take.
     pub fn time_step(&self) -> TimeStep {
+        if self.stepping.individual.is_some() && self.hydro {
+            return self.block_step();
+        }
         if !self.hydro {
             let dt = self.stepping.dt_max.expect("checked in new_test_particles");
             return TimeStep { dt, id: self.particles.id.first().copied().unwrap_or(0), criterion: "fixed step" };
         }
-        let (alpha, beta) = self.model.viscosity.coefficients();
-        let st = self.stepping;
         let p = &self.particles;
         let best = (0..p.len())
             .into_par_iter()
             .map(|i| {
-                let h = p.h[i];
-                let c = p.sound_speed[i];
-                let signal = st.courant * h / (c + 1.2 * (alpha * c + beta * p.max_mu[i]));
-                let accel = st.acceleration_factor * (h / p.acceleration[i].norm()).sqrt();
-                if accel < signal {
-                    (accel, i, "acceleration")
-                } else {
-                    (signal, i, "signal speed")
-                }
+                let (dt, criterion) = self.particle_time_step(i);
+                (dt, i, criterion)
             })
             .reduce(
                 || (f64::INFINITY, usize::MAX, "none"),
                 |a, b| if (b.0, b.1) < (a.0, a.1) || a.0.is_nan() { b } else { a },
             );
-        match st.dt_max {
+        match self.stepping.dt_max {
             Some(cap) if cap < best.0 || best.1 == usize::MAX => {
                 TimeStep { dt: cap, id: p.id.get(best.1).copied().unwrap_or(0), criterion: "dt_max" }
             }
             _ => TimeStep { dt: best.0, id: p.id.get(best.1).copied().unwrap_or(0), criterion: best.2 },
+        }
+    }
+
+    /// The step particle `i`'s own criteria allow, and which of them limits it:
+    /// `min(C h_i / (c_i + 1.2 (alpha c_i + beta max_j |mu_ij|)), C_a sqrt(h_i / |a_i|))`.
+    fn particle_time_step(&self, i: usize) -> (f64, &'static str) {
+        let (alpha, beta) = self.model.viscosity.coefficients();
+        let (st, p) = (&self.stepping, &self.particles);
+        let h = p.h[i];
+        let c = p.sound_speed[i];
+        let signal = st.courant * h / (c + 1.2 * (alpha * c + beta * p.max_mu[i]));
+        let accel = st.acceleration_factor * (h / p.acceleration[i].norm()).sqrt();
+        if accel < signal {
+            (accel, "acceleration")
+        } else {
+            (signal, "signal speed")
         }
     }
 
@@ -254,13 +288,12 @@ where
 
     /// Advances by `dt` with one kick–drift–kick step.
     pub fn step(&mut self, dt: f64) -> Result<(), RunError> {
+        if self.stepping.individual.is_some() && self.hydro {
+            return self.advance_block(dt);
+        }
         let half = 0.5 * dt;
         self.kick(half);
-        let domain = self.domain;
-        self.particles.position.par_iter_mut().zip(self.particles.velocity.par_iter()).for_each(|(x, v)| {
-            *x += v * dt;
-            domain.wrap(x);
-        });
+        self.drift(dt);
         self.time += dt;
         self.check_in_domain()?;
         if self.hydro {
@@ -269,45 +302,77 @@ where
             self.external_forces();
         }
         self.kick(half);
+        self.particle_updates += self.particles.len() as u64;
         if E::EVOLVES_ENERGY && self.hydro {
-            let energy = std::mem::take(&mut self.particles.internal_energy);
-            apply_equation_of_state(&mut self.particles, &energy, self.model.eos);
-            self.particles.internal_energy = energy;
+            self.apply_internal_energy(Active::All);
         }
         self.steps += 1;
         self.check_finite()
     }
 
+    /// Moves every particle by `v dt`.
+    fn drift(&mut self, dt: f64) {
+        let domain = self.domain;
+        self.particles.position.par_iter_mut().zip(self.particles.velocity.par_iter()).for_each(|(x, v)| {
+            *x += v * dt;
+            domain.wrap(x);
+        });
+    }
+
+    /// Pressure and sound speed of the `active` particles from their own internal energy.
+    fn apply_internal_energy(&mut self, active: Active<'_>) {
+        let energy = std::mem::take(&mut self.particles.internal_energy);
+        apply_equation_of_state(&mut self.particles, &energy, self.model.eos, active);
+        self.particles.internal_energy = energy;
+    }
+
     /// The middle of an SPH step, after the drift: smoothing lengths, neighbours,
     /// density, pressure from the predicted internal energy, and forces with the
-    /// viscosity at the predicted velocity (`half` is half the step).
+    /// viscosity at the predicted velocity, for every particle (`half` is half the
+    /// step) or, with individual steps, for the active ones (each predicted over the
+    /// time from its last kick).
     fn hydro_forces(&mut self, half: f64) -> Result<(), RunError> {
         let rule = self.smoothing;
         let p = &mut self.particles;
-        p.h.par_iter_mut().zip(p.neighbour_count.par_iter()).for_each(|(h, &n)| *h = rule.adapt(*h, n));
+        let timeline = &self.timeline;
+        p.h.par_iter_mut().zip(p.neighbour_count.par_iter()).enumerate().for_each(|(i, (h, &n))| {
+            if timeline.as_ref().is_none_or(|t| t.is_active(i)) {
+                *h = rule.adapt(*h, n);
+            }
+        });
         self.update_neighbours()?;
-        compute_density(&mut self.particles, &self.lists, self.model.kernel);
+        let active_indices = self.timeline.as_ref().map(block::Timeline::active);
+        let active = active_indices.as_deref().map_or(Active::All, Active::Only);
+        compute_density(&mut self.particles, &self.lists, self.model.kernel, active);
 
         let p = &self.particles;
+        let timeline = &self.timeline;
+        let ahead = |i: usize| timeline.as_ref().map_or(half, |t| t.since_kick(i));
         self.predicted_velocity.clear();
-        self.predicted_velocity
-            .par_extend(p.velocity.par_iter().zip(p.acceleration.par_iter()).map(|(v, a)| v + a * half));
+        self.predicted_velocity.par_extend(
+            p.velocity.par_iter().zip(p.acceleration.par_iter()).enumerate().map(|(i, (v, a))| v + a * ahead(i)),
+        );
         self.predicted_energy.clear();
         if E::EVOLVES_ENERGY {
             self.predicted_energy.par_extend(
-                p.internal_energy.par_iter().zip(p.internal_energy_rate.par_iter()).map(|(u, du)| u + du * half),
+                p.internal_energy
+                    .par_iter()
+                    .zip(p.internal_energy_rate.par_iter())
+                    .enumerate()
+                    .map(|(i, (u, du))| u + du * ahead(i)),
             );
         } else {
             self.predicted_energy.extend_from_slice(&p.internal_energy);
         }
-        apply_equation_of_state(&mut self.particles, &self.predicted_energy, self.model.eos);
-        self.forces();
+        apply_equation_of_state(&mut self.particles, &self.predicted_energy, self.model.eos, active);
+        self.forces(active);
         Ok(())
     }
 
-    /// The shear switch (when the viscosity has one) and the forces, with the
+    /// The shear switch (when the viscosity has one; for every particle, from the
+    /// predicted velocities) and the forces of the `active` particles, with the
     /// viscosity at the predicted velocity.
-    fn forces(&mut self) {
+    fn forces(&mut self, active: Active<'_>) {
         if V::SHEAR_SWITCH {
             compute_shear_switch(
                 &mut self.shear_switch,
@@ -326,6 +391,7 @@ where
             &self.domain,
             &self.model,
             self.time,
+            active,
         );
     }
 
@@ -355,16 +421,22 @@ where
 
     /// Re-sorts particles by cell, brings every neighbour count within the rule's
     /// bounds, and builds the neighbour lists. Only the particles whose count
-    /// falls outside are counted again and listed again.
+    /// falls outside are counted again and listed again; with individual steps,
+    /// only the active ones among them (the others keep the h of their last step).
     fn update_neighbours(&mut self) -> Result<(), RunError> {
         let support = K::SUPPORT;
         let order = self.grid.build(&self.particles.position, &self.particles.h, support, &self.domain);
         self.particles.permute(order, &mut self.permute_scratch);
+        if let Some(timeline) = &mut self.timeline {
+            timeline.permute(order);
+        }
         self.lists.build_own(&self.grid, &self.particles.position, &self.particles.h, support);
         let rule = self.smoothing;
-        let lists = &self.lists;
-        let outside: Vec<usize> =
-            (0..self.particles.len()).into_par_iter().filter(|&i| !rule.accepts(lists.own(i).len() as u32)).collect();
+        let (lists, timeline) = (&self.lists, &self.timeline);
+        let outside: Vec<usize> = (0..self.particles.len())
+            .into_par_iter()
+            .filter(|&i| !rule.accepts(lists.own(i).len() as u32) && timeline.as_ref().is_none_or(|t| t.is_active(i)))
+            .collect();
         if !outside.is_empty() {
             let grid = &self.grid;
             let p = &mut self.particles;

@@ -1,0 +1,257 @@
+//! Individual time steps: one block of hierarchical power-of-two bins
+//! (`crate::timebins`), each particle taking the kick–drift–kick step of the
+//! global integrator on its own step (Springel 2005, section 5).
+//!
+//! At the start of a block every particle gets the bin of its own criterion
+//! (with the limiter: within 4x of its neighbours') and its opening half kick.
+//! Then, until all particles meet at the end of the block, each substep drifts
+//! every particle to the next end of a step; the particles whose steps end there
+//! (the active ones) get new smoothing lengths, densities and forces (their
+//! neighbours, active or not, enter with their drifted positions, their
+//! velocities and energies predicted to the same time, and the density and
+//! pressure of their own last step), their closing half kick, a new bin and,
+//! unless the block ends, the opening half kick of their next step.
+//!
+//! The limiter of Saitoh & Makino (2009, ApJ 697, L99) also wakes a particle whose
+//! neighbour has just taken a step more than 4x shorter than its own: its step is
+//! cut short to end with that neighbour's, and its opening kick is corrected to
+//! the shortened step at the end (Durier & Dalla Vecchia 2012, MNRAS 419, 465).
+//!
+//! Times of kicks are kept in half ticks, so every kick, drift and prediction is
+//! an exact multiple of the block step's tick: with every particle in bin 0 a
+//! block is, bit for bit, the global step.
+
+use super::{RunError, Simulation, TimeStep};
+use crate::active::{evaluate, Active};
+use crate::eos::EquationOfState;
+use crate::kernel::Kernel;
+use crate::potential::ExternalPotential;
+use crate::scheme::{Scheme, Viscosity};
+use crate::timebins::{bin_for, length, next_bin, LIMITER_BINS, TICKS};
+use rayon::prelude::*;
+
+/// The particles' steps within the current block.
+#[derive(Debug, Clone)]
+pub(super) struct Timeline {
+    /// Length of the block.
+    base: f64,
+    /// The current tick.
+    tick: u64,
+    bin: Vec<u8>,
+    /// Tick at which the current step began.
+    start: Vec<u64>,
+    /// Tick at which it ends (earlier than `start + length(bin)` when woken).
+    end: Vec<u64>,
+    /// Half tick of the time of the velocity and the internal energy.
+    kicked: Vec<u64>,
+}
+
+impl Timeline {
+    /// Whether particle `i`'s step ends at the current tick.
+    #[inline]
+    pub(super) fn is_active(&self, i: usize) -> bool {
+        self.end[i] == self.tick
+    }
+
+    /// The active particles, in index order.
+    pub(super) fn active(&self) -> Vec<usize> {
+        (0..self.end.len()).into_par_iter().filter(|&i| self.is_active(i)).collect()
+    }
+
+    /// Time from particle `i`'s last kick to the current tick.
+    #[inline]
+    pub(super) fn since_kick(&self, i: usize) -> f64 {
+        (2 * self.tick) as f64 * self.half_tick() - self.kicked[i] as f64 * self.half_tick()
+    }
+
+    #[inline]
+    fn half_tick(&self) -> f64 {
+        self.base / (2 * TICKS) as f64
+    }
+
+    /// Reorders the particles' entries as [`crate::particles::Particles::permute`] does.
+    pub(super) fn permute(&mut self, order: &[u32]) {
+        let reorder = |field: &mut Vec<u64>| *field = order.iter().map(|&k| field[k as usize]).collect();
+        reorder(&mut self.start);
+        reorder(&mut self.end);
+        reorder(&mut self.kicked);
+        self.bin = order.iter().map(|&k| self.bin[k as usize]).collect();
+    }
+}
+
+impl<K, S, V, E, P> Simulation<K, S, V, E, P>
+where
+    K: Kernel,
+    S: Scheme,
+    V: Viscosity,
+    E: EquationOfState,
+    P: ExternalPotential,
+{
+    /// The length of the next block: the longest step any particle's criterion
+    /// allows, capped by `dt_max`, with the particle that allows it.
+    pub(super) fn block_step(&self) -> TimeStep {
+        let p = &self.particles;
+        let (dt, i, criterion) = (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                let (dt, criterion) = self.particle_time_step(i);
+                (dt, i, criterion)
+            })
+            .reduce(|| (0.0, usize::MAX, "none"), |a, b| if (b.0, a.1) > (a.0, b.1) { b } else { a });
+        let id = p.id.get(i).copied().unwrap_or(0);
+        match self.stepping.dt_max {
+            Some(cap) if cap < dt || i == usize::MAX => TimeStep { dt: cap, id, criterion: "dt_max" },
+            _ => TimeStep { dt, id, criterion },
+        }
+    }
+
+    /// Advances every particle by `base` in individual steps (module documentation).
+    pub(super) fn advance_block(&mut self, base: f64) -> Result<(), RunError> {
+        let limiter = self.stepping.individual.is_some_and(|o| o.limiter);
+        let n = self.particles.len();
+        let all: Vec<usize> = (0..n).collect();
+        let wanted = self.wanted_bins(base, &all)?;
+        let bin = if limiter { self.limited_bins(&wanted, &all, &wanted) } else { wanted };
+        let end = bin.iter().map(|&b| length(b)).collect();
+        self.timeline = Some(Timeline { base, tick: 0, bin, start: vec![0; n], end, kicked: vec![0; n] });
+        self.kick_to(&all, |t, i| 2 * t.start[i] + length(t.bin[i]));
+        let start_time = self.time;
+        loop {
+            let t = self.timeline.as_mut().expect("set above");
+            let next = t.end.par_iter().copied().min().unwrap_or(TICKS);
+            let dt = (next - t.tick) as f64 * (base / TICKS as f64);
+            t.tick = next;
+            self.drift(dt);
+            self.time =
+                if next == TICKS { start_time + base } else { start_time + next as f64 * (base / TICKS as f64) };
+            self.check_in_domain()?;
+            // A woken particle's opening kick, made for its whole planned step, is
+            // brought back to the middle of the step it actually took.
+            let t = self.timeline.as_ref().expect("set above");
+            let woken: Vec<usize> =
+                t.active().into_iter().filter(|&i| t.start[i] + length(t.bin[i]) != t.tick).collect();
+            self.kick_to(&woken, |t, i| t.start[i] + t.tick);
+            self.hydro_forces(0.0)?;
+            let active = self.timeline.as_ref().expect("set above").active();
+            self.kick_to(&active, |t, _| 2 * t.tick);
+            if E::EVOLVES_ENERGY {
+                self.apply_internal_energy(Active::Only(&active));
+            }
+            self.steps += 1;
+            self.particle_updates += active.len() as u64;
+            self.check_finite()?;
+            if next == TICKS {
+                break;
+            }
+            self.start_next_steps(&active, limiter)?;
+        }
+        self.timeline = None;
+        Ok(())
+    }
+
+    /// New bins for the `active` particles at the current tick, the wake-up of
+    /// their neighbours on steps more than 4x longer (with the limiter), and
+    /// their opening kicks.
+    fn start_next_steps(&mut self, active: &[usize], limiter: bool) -> Result<(), RunError> {
+        let t = self.timeline.as_ref().expect("inside a block");
+        let (base, tick) = (t.base, t.tick);
+        let wanted = self.wanted_bins(base, active)?;
+        let t = self.timeline.as_ref().expect("inside a block");
+        let bins = if limiter {
+            self.limited_bins(&wanted, active, &t.bin)
+        } else {
+            active.iter().zip(&wanted).map(|(&i, &w)| next_bin(w, t.bin[i], tick, None)).collect()
+        };
+        let lists = &self.lists;
+        let t = self.timeline.as_mut().expect("inside a block");
+        for (&i, &b) in active.iter().zip(&bins) {
+            t.bin[i] = b;
+            t.start[i] = tick;
+            t.end[i] = tick + length(b);
+        }
+        if limiter {
+            for (&i, &b) in active.iter().zip(&bins) {
+                for j in lists.all(i) {
+                    if t.start[j] < tick && b > t.bin[j] + LIMITER_BINS {
+                        t.end[j] = t.end[j].min(tick + length(b));
+                    }
+                }
+            }
+        }
+        self.kick_to(active, |t, i| 2 * t.start[i] + length(t.bin[i]));
+        Ok(())
+    }
+
+    /// The bin of each of the `particles`' own criteria within a block of length
+    /// `base`, or the error of the first whose step falls below the floor or
+    /// below the deepest bin.
+    fn wanted_bins(&self, base: f64, particles: &[usize]) -> Result<Vec<u8>, RunError> {
+        let floor = self.stepping.dt_min;
+        let bins: Vec<Result<u8, RunError>> = particles
+            .par_iter()
+            .map(|&i| {
+                let (dt, criterion) = self.particle_time_step(i);
+                match bin_for(dt, base) {
+                    Some(bin) if dt >= floor => Ok(bin),
+                    _ => Err(RunError::TimeStepCollapsed {
+                        dt,
+                        floor: floor.max(base / TICKS as f64),
+                        id: self.particles.id[i],
+                        criterion,
+                        time: self.time,
+                    }),
+                }
+            })
+            .collect();
+        bins.into_iter().collect()
+    }
+
+    /// The limiter's bins for the `particles` (at the current tick, or the
+    /// block's start): each wants `wanted`, and is held within [`LIMITER_BINS`]
+    /// of its neighbours' bins: `wanted` for those among `particles`, `bin`
+    /// for the rest (whose steps continue).
+    fn limited_bins(&self, wanted: &[u8], particles: &[usize], bin: &[u8]) -> Vec<u8> {
+        let tick = self.timeline.as_ref().map_or(0, |t| t.tick);
+        let mut wanted_by_index = vec![None; self.particles.len()];
+        for (&i, &w) in particles.iter().zip(wanted) {
+            wanted_by_index[i] = Some(w);
+        }
+        let lists = &self.lists;
+        let mut bins = vec![0; particles.len()];
+        evaluate(
+            Active::All,
+            particles.len(),
+            |k| {
+                let i = particles[k];
+                let shortest = lists.all(i).map(|j| wanted_by_index[j].unwrap_or(bin[j])).max();
+                let last = self.timeline.as_ref().map_or(wanted[k], |t| t.bin[i]);
+                next_bin(wanted[k], last, tick, shortest)
+            },
+            |k, b| bins[k] = b,
+        );
+        bins
+    }
+
+    /// Kicks the velocity and internal energy of each of the `particles` from
+    /// its last kick to the half tick `target(timeline, i)`, with its current
+    /// acceleration and du/dt.
+    fn kick_to(&mut self, particles: &[usize], target: impl Fn(&Timeline, usize) -> u64 + Sync) {
+        let t = self.timeline.as_ref().expect("inside a block");
+        let half_tick = t.half_tick();
+        let p = &self.particles;
+        let kick = |i: usize| {
+            let to = target(t, i);
+            let dt = to as f64 * half_tick - t.kicked[i] as f64 * half_tick;
+            (to, p.velocity[i] + p.acceleration[i] * dt, p.internal_energy[i] + p.internal_energy_rate[i] * dt)
+        };
+        let kicks: Vec<_> = particles.par_iter().map(|&i| kick(i)).collect();
+        let (p, t) = (&mut self.particles, self.timeline.as_mut().expect("inside a block"));
+        for (&i, (to, v, u)) in particles.iter().zip(kicks) {
+            p.velocity[i] = v;
+            if E::EVOLVES_ENERGY {
+                p.internal_energy[i] = u;
+            }
+            t.kicked[i] = to;
+        }
+    }
+}

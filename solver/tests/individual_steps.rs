@@ -1,0 +1,119 @@
+//! Individual time steps (`[time] steps = "individual"`): the block step reduces
+//! to the global step when every particle shares one bin, runs are bit-identical
+//! for any number of threads, and a point explosion, with its spread of steps,
+//! takes fewer particle updates.
+
+use feather::run::{run_scene, RunOptions, RunSummary};
+use feather::scene::Scene;
+use std::path::Path;
+
+fn run_with_threads(scene: &Scene, threads: usize, out: &Path) -> RunSummary {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let options = RunOptions { out: out.to_path_buf(), progress: false, resume: false };
+    pool.install(|| run_scene(scene, &options)).unwrap()
+}
+
+fn same_files(a: &Path, b: &Path, names: &[&str]) {
+    for name in names {
+        let (x, y) = (std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap());
+        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+/// A jittered periodic lattice of ideal gas whose criterion steps all exceed
+/// `dt_max`, so that every particle stays in bin 0.
+fn lattice(time: &str) -> Scene {
+    let text = format!(
+        r#"
+name = "lattice"
+[domain]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+periodic = [true, true]
+[initial_conditions]
+kind = "lattice"
+lattice = "hexagonal"
+particles_across = 24
+density = 1.0
+jitter = 0.3
+seed = 5
+velocity = [0.3, -0.1]
+pressure = 1.0
+[eos]
+kind = "ideal_gas"
+gamma = 1.6666666666666667
+[time]
+end = 0.02
+dt_max = 1e-4
+{time}
+"#
+    );
+    Scene::from_toml_str(&text, "lattice").unwrap()
+}
+
+fn sedov(time: &str) -> Scene {
+    let text = format!(
+        r#"
+name = "sedov"
+[domain]
+min = [-0.5, -0.5]
+max = [0.5, 0.5]
+periodic = [true, true]
+[initial_conditions]
+kind = "sedov_blast"
+lattice = "hexagonal"
+particles_across = 40
+density = 1.0
+pressure = 1e-6
+energy = 1.0
+[eos]
+kind = "ideal_gas"
+gamma = 1.6666666666666667
+[time]
+end = 0.02
+{time}
+[output]
+snapshot_interval = 0.01
+"#
+    );
+    Scene::from_toml_str(&text, "sedov").unwrap()
+}
+
+#[test]
+fn with_every_particle_in_bin_0_a_block_is_the_global_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let (global, individual) = (dir.path().join("global"), dir.path().join("individual"));
+    let a = run_with_threads(&lattice(""), 2, &global);
+    let b = run_with_threads(&lattice("steps = \"individual\""), 2, &individual);
+    assert_eq!(a.steps, 200);
+    assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
+    same_files(&global, &individual, &["snapshot_0005.npz", "snapshot_0010.npz", "conserved.csv"]);
+}
+
+#[test]
+fn individual_steps_are_bit_identical_for_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = sedov("steps = \"individual\"");
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    let a = run_with_threads(&scene, 1, &one);
+    let b = run_with_threads(&scene, 2, &two);
+    assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
+    same_files(&one, &two, &["snapshot_0001.npz", "snapshot_0002.npz", "conserved.csv"]);
+}
+
+/// The explosion's hot centre needs steps far shorter than the cold gas around
+/// it, so individual steps save particle updates. The saving is only checked to
+/// exist here; its size is measured by the verification suite.
+#[test]
+fn a_point_explosion_takes_fewer_particle_updates_with_individual_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let global = run_with_threads(&sedov(""), 2, &dir.path().join("global"));
+    let individual = run_with_threads(&sedov("steps = \"individual\""), 2, &dir.path().join("individual"));
+    assert_eq!(global.particle_updates, global.steps * global.particles as u64);
+    assert!(
+        individual.particle_updates < global.particle_updates,
+        "{} updates with individual steps, {} with the global step",
+        individual.particle_updates,
+        global.particle_updates
+    );
+}
