@@ -1,7 +1,7 @@
 //! Individual time steps (`[time] steps = "individual"`): the block step reduces
 //! to the global step when every particle shares one bin, runs are bit-identical
 //! for any number of threads, and a point explosion, with its spread of steps,
-//! takes fewer particle updates.
+//! takes fewer particle updates and needs the limiter to conserve energy.
 
 use feather::run::{run_scene, RunOptions, RunSummary};
 use feather::scene::Scene;
@@ -115,5 +115,23 @@ fn a_point_explosion_takes_fewer_particle_updates_with_individual_steps() {
         "{} updates with individual steps, {} with the global step",
         individual.particle_updates,
         global.particle_updates
+    );
+}
+
+/// The limiter is what keeps the blast right: without it the shock runs into
+/// gas on long steps, which takes its kicks too late.
+#[test]
+fn without_the_limiter_a_point_explosion_conserves_energy_worse() {
+    let dir = tempfile::tempdir().unwrap();
+    let with = run_with_threads(&sedov("steps = \"individual\""), 2, &dir.path().join("with"));
+    let without = run_with_threads(&sedov("steps = \"individual\"\nlimiter = false"), 2, &dir.path().join("without"));
+    let change = |s: &RunSummary| ((s.last.total_energy - s.initial.total_energy) / s.initial.total_energy).abs();
+    // 1e-3: the Sedov verification problem's energy threshold (verification/src/problems/sedov.rs).
+    assert!(change(&with) < 1e-3, "energy changed by {:e} with the limiter", change(&with));
+    assert!(
+        change(&without) > change(&with),
+        "energy changed by {:e} without the limiter, {:e} with it",
+        change(&without),
+        change(&with)
     );
 }

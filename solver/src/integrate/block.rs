@@ -3,7 +3,7 @@
 //! global integrator on its own step (Springel 2005, section 5).
 //!
 //! At the start of a block every particle gets the bin of its own criterion
-//! (with the limiter: within 4x of its neighbours') and its opening half kick.
+//! (with the limiter: within `LIMITER_RATIO` of its neighbours') and its opening half kick.
 //! Then, until all particles meet at the end of the block, each substep drifts
 //! every particle to the next end of a step; the particles whose steps end there
 //! (the active ones) get new smoothing lengths, densities and forces (their
@@ -13,7 +13,7 @@
 //! unless the block ends, the opening half kick of their next step.
 //!
 //! The limiter of Saitoh & Makino (2009, ApJ 697, L99) also wakes a particle whose
-//! neighbour has just taken a step more than 4x shorter than its own: its step is
+//! neighbour has just taken a step more than `LIMITER_RATIO` times shorter than its own: its step is
 //! cut short to end with that neighbour's, and its opening kick is corrected to
 //! the shortened step at the end (Durier & Dalla Vecchia 2012, MNRAS 419, 465).
 //!
@@ -27,6 +27,8 @@ use crate::eos::EquationOfState;
 use crate::kernel::Kernel;
 use crate::potential::ExternalPotential;
 use crate::scheme::{Scheme, Viscosity};
+#[cfg(doc)]
+use crate::timebins::LIMITER_RATIO;
 use crate::timebins::{bin_for, length, next_bin, LIMITER_BINS, TICKS};
 use rayon::prelude::*;
 
@@ -150,7 +152,7 @@ where
     }
 
     /// New bins for the `active` particles at the current tick, the wake-up of
-    /// their neighbours on steps more than 4x longer (with the limiter), and
+    /// their neighbours on steps more than [`LIMITER_RATIO`] times longer (with the limiter), and
     /// their opening kicks.
     fn start_next_steps(&mut self, active: &[usize], limiter: bool) -> Result<(), RunError> {
         let t = self.timeline.as_ref().expect("inside a block");

@@ -55,7 +55,8 @@ impl Default for TimeStepping {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IndividualSteps {
-    /// The Saitoh & Makino (2009) limiter: steps within 4x of the neighbours',
+    /// The Saitoh & Makino (2009) limiter: steps within
+    /// `crate::timebins::LIMITER_RATIO` of the neighbours',
     /// and neighbours of a particle on a much shorter step woken at once.
     pub limiter: bool,
 }
