@@ -25,6 +25,7 @@
 //! threads.
 
 use crate::domain::Domain;
+use crate::neighbour_levels::NeighbourLevels;
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
@@ -364,7 +365,7 @@ struct ChunkLists {
     own: Vec<u32>,
     /// r_ij^2 of each entry of `own`.
     r2: Vec<f64>,
-    /// Pairs (j, i) for the extra lists.
+    /// Pairs (list, entry) for the extra lists: `entry` goes into `list`'s.
     pairs: Vec<(u32, u32)>,
 }
 
@@ -472,6 +473,58 @@ impl NeighbourLists {
             }
         });
 
+        self.assemble_extra(n);
+    }
+
+    /// Lists the `active` particles (sorted, distinct) alone, searching `levels`:
+    /// own(i) holds the same particles as [`Self::build`] would give (in level
+    /// order), extra(i) the same in the same order; every other particle's lists
+    /// are empty. `positions` and `h` must be those `levels` was built with.
+    pub fn build_active(
+        &mut self,
+        active: &[usize],
+        levels: &NeighbourLevels,
+        positions: &[Vector2<f64>],
+        h: &[f64],
+        support: f64,
+    ) {
+        let n = positions.len();
+        let nchunks = n.div_ceil(CHUNK);
+        self.chunks.resize_with(nchunks, ChunkLists::default);
+        self.chunks.truncate(nchunks);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+            let particles = c * CHUNK..((c + 1) * CHUNK).min(n);
+            let first = active.partition_point(|&i| i < particles.start);
+            let end = active.partition_point(|&i| i < particles.end);
+            let mut listed = active[first..end].iter().peekable();
+            let ChunkLists { start, own, r2, pairs } = chunk;
+            start.clear();
+            start.push(0);
+            own.clear();
+            r2.clear();
+            pairs.clear();
+            for i in particles {
+                if listed.next_if_eq(&&i).is_some() {
+                    let reach = support * h[i];
+                    let extra_from = pairs.len();
+                    levels.for_each_pair(&positions[i], reach, h, |j, dist2| {
+                        if dist2 < reach * reach {
+                            own.push(j as u32);
+                            r2.push(dist2);
+                        } else {
+                            pairs.push((i as u32, j as u32));
+                        }
+                    });
+                    pairs[extra_from..].sort_unstable();
+                }
+                start.push(own.len() as u32);
+            }
+        });
+        self.assemble_extra(n);
+    }
+
+    /// The extra lists from the chunks' pairs (list, entry), in chunk order.
+    fn assemble_extra(&mut self, n: usize) {
         self.extra_pairs.clear();
         for chunk in &self.chunks {
             self.extra_pairs.extend_from_slice(&chunk.pairs);

@@ -135,3 +135,31 @@ fn without_the_limiter_a_point_explosion_conserves_energy_worse() {
         change(&with)
     );
 }
+
+/// A run with individual steps stopped at a snapshot and resumed from its
+/// checkpoint writes the same snapshots, byte for byte, as the run that never
+/// stopped (the limiter of the first block after the resume reads neighbour
+/// lists that the checkpoint does not hold).
+#[test]
+fn a_resumed_run_with_individual_steps_matches_the_uninterrupted_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = sedov("steps = \"individual\"");
+    let mut first_half = full.clone();
+    first_half.time.end = full.time.end / 2.0;
+    let (whole, pieces) = (dir.path().join("whole"), dir.path().join("pieces"));
+    let run = |scene: &Scene, out: &Path, resume: bool| {
+        run_scene(scene, &RunOptions { out: out.to_path_buf(), progress: false, resume }).unwrap()
+    };
+    let uninterrupted = run(&full, &whole, false);
+    run(&first_half, &pieces, false);
+    let after = run(&full, &pieces, true);
+    assert!(after.steps_run > 5, "{} steps after the resume", after.steps_run);
+    assert_eq!(after.steps, uninterrupted.steps);
+    let last = std::fs::read_dir(&whole)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|name| name.starts_with("snapshot_"))
+        .max()
+        .unwrap();
+    same_files(&whole, &pieces, &[&last]);
+}

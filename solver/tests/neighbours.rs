@@ -1,6 +1,7 @@
 //! The grid's pair sets equal brute-force O(N^2) pair sets exactly.
 
 use feather::domain::Domain;
+use feather::neighbour_levels::NeighbourLevels;
 use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -117,6 +118,55 @@ fn relisting_changed_particles_equals_a_full_build() {
             for i in 0..position.len() {
                 prop_assert_eq!(relisted.own(i), full.own(i), "own list of {}", i);
                 prop_assert_eq!(relisted.extra(i), full.extra(i), "extra list of {}", i);
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// Listing only the active particles through the smoothing-length levels gives
+/// each of them the own set and the extra list of a full build, and every other
+/// particle empty lists: smoothing lengths spread over a factor 36, in a
+/// periodic box and in an open one.
+#[test]
+fn active_lists_through_levels_equal_a_full_build() {
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(24));
+    let strategy = (
+        particles(600..1200, 0.0, 1.0, 0.006),
+        prop::collection::vec(1.0..30.0f64, 1200),
+        prop::collection::vec(0..1200usize, 1..200),
+        any::<bool>(),
+    );
+    runner
+        .run(&strategy, |((position, h), spread, active, periodic)| {
+            let domain = if periodic {
+                Domain::periodic_box([0.0, 0.0], [1.0, 1.0])
+            } else {
+                Domain::open_box([0.0, 0.0], [1.0, 1.0])
+            };
+            let h: Vec<f64> = h.iter().zip(&spread).map(|(h, s)| h * s).collect();
+            let mut grid = NeighbourGrid::default();
+            let order = grid.build(&position, &h, SUPPORT, &domain).to_vec();
+            let position: Vec<_> = order.iter().map(|&k| position[k as usize]).collect();
+            let h: Vec<_> = order.iter().map(|&k| h[k as usize]).collect();
+            let mut full = NeighbourLists::default();
+            full.build(&grid, &position, &h, SUPPORT);
+            let mut active: Vec<usize> = active.into_iter().filter(|&i| i < position.len()).collect();
+            active.sort_unstable();
+            active.dedup();
+            let mut levels = NeighbourLevels::default();
+            levels.build(&position, &h, SUPPORT, &domain);
+            let mut partial = NeighbourLists::default();
+            partial.build_active(&active, &levels, &position, &h, SUPPORT);
+            for i in 0..position.len() {
+                if active.binary_search(&i).is_ok() {
+                    let own = |lists: &NeighbourLists| lists.own(i).iter().copied().collect::<BTreeSet<u32>>();
+                    prop_assert_eq!(own(&partial), own(&full), "own list of {}", i);
+                    prop_assert_eq!(partial.own(i).len(), full.own(i).len(), "own list of {}", i);
+                    prop_assert_eq!(partial.extra(i), full.extra(i), "extra list of {}", i);
+                } else {
+                    prop_assert!(partial.own(i).is_empty() && partial.extra(i).is_empty(), "lists of inactive {}", i);
+                }
             }
             Ok(())
         })

@@ -104,6 +104,8 @@ pub struct GalaxyResult {
     pub steps_run: u64,
     /// Wall time of this invocation.
     pub wall_seconds: f64,
+    /// Particle updates (force evaluations of one particle) of this invocation.
+    pub particle_updates_run: u64,
     pub particle_steps_per_second: f64,
     pub snapshots: usize,
     /// The snapshot nearest 74.8 Myr.
@@ -169,6 +171,7 @@ pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool, resume: bool) -> Re
         steps: summary.steps,
         steps_run: summary.steps_run,
         wall_seconds: summary.wall_seconds,
+        particle_updates_run: summary.particle_updates,
         particle_steps_per_second: summary.particle_steps_per_second(),
         snapshots: rows.len(),
         comparison,

@@ -3,7 +3,7 @@
 //! the profile data (CSV) and a picture (PNG) so a person can look.
 
 use crate::metric::Metric;
-use feather::scene::SchemeChoice;
+use feather::scene::{Scene, SchemeChoice, Steps};
 use std::path::PathBuf;
 
 /// How much to run.
@@ -31,6 +31,41 @@ pub struct Context {
     pub schemes: Vec<SchemeChoice>,
     /// The problem's own folder for CSV, PNG and resolved scene files.
     pub out_dir: PathBuf,
+    /// How the problem's SPH runs step in time.
+    pub time_steps: TimeSteps,
+}
+
+impl Context {
+    /// Sets the problem's chosen time stepping on an SPH `scene`.
+    pub fn apply_time_steps(&self, scene: &mut Scene) {
+        scene.time.steps = self.time_steps.steps;
+        scene.time.limiter = self.time_steps.limiter;
+    }
+}
+
+/// Global or individual time steps (with or without the limiter) for the
+/// problems' SPH runs; test-particle orbits always take their fixed step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeSteps {
+    pub steps: Steps,
+    pub limiter: bool,
+}
+
+impl Default for TimeSteps {
+    fn default() -> Self {
+        Self { steps: Steps::Global, limiter: true }
+    }
+}
+
+impl TimeSteps {
+    /// "global", "individual" or "individual without limiter".
+    pub fn label(self) -> &'static str {
+        match (self.steps, self.limiter) {
+            (Steps::Global, _) => "global",
+            (Steps::Individual, true) => "individual",
+            (Steps::Individual, false) => "individual without limiter",
+        }
+    }
 }
 
 /// A problem failed to run at all (as opposed to missing a threshold).

@@ -2,7 +2,7 @@
 //! `feather-verify/1` JSON, and says whether everything passed.
 
 use crate::metric::Metric;
-use crate::problem::{Context, Mode, Problem};
+use crate::problem::{Context, Mode, Problem, TimeSteps};
 use feather::scene::SchemeChoice;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -17,6 +17,7 @@ pub struct VerifyOptions {
     pub only: Vec<String>,
     pub schemes: Vec<SchemeChoice>,
     pub out_dir: PathBuf,
+    pub time_steps: TimeSteps,
 }
 
 /// A problem that could not run at all.
@@ -32,6 +33,9 @@ pub struct VerifyReport {
     pub schema: String,
     pub mode: String,
     pub threads: usize,
+    /// [`TimeSteps::label`] of the runs.
+    #[serde(default = "global_label")]
+    pub time_steps: String,
     pub commit: String,
     pub results: Vec<Metric>,
     pub failures: Vec<ProblemFailure>,
@@ -97,6 +101,7 @@ pub fn verify(options: &VerifyOptions, problems: &[Box<dyn Problem>], mut progre
             mode: options.mode,
             schemes: options.schemes.clone(),
             out_dir: options.out_dir.join(problem.name()),
+            time_steps: options.time_steps,
         };
         let outcome = std::fs::create_dir_all(&context.out_dir)
             .map_err(|e| e.to_string())
@@ -110,11 +115,17 @@ pub fn verify(options: &VerifyOptions, problems: &[Box<dyn Problem>], mut progre
         schema: "feather-verify/1".to_string(),
         mode: options.mode.name().to_string(),
         threads: rayon::current_num_threads(),
+        time_steps: options.time_steps.label().to_string(),
         commit: current_commit(),
         results,
         failures,
         wall_s: start.elapsed().as_secs_f64(),
     }
+}
+
+/// The label of reports written before the choice was recorded.
+fn global_label() -> String {
+    TimeSteps::default().label().to_string()
 }
 
 /// `git rev-parse HEAD` of the working directory, with `-dirty` when the tree

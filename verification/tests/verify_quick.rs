@@ -3,7 +3,7 @@
 //! A listed miss that starts passing fails the test too, so the list stays true.
 
 use feather::scene::SchemeChoice;
-use feather_verify::problem::Mode;
+use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
 use feather_verify::verify::{verify, VerifyOptions};
 
@@ -56,6 +56,7 @@ fn quick_suite_runs_and_meets_its_thresholds_except_known_misses() {
         only: Vec::new(),
         schemes: vec![SchemeChoice::Sph, SchemeChoice::Rpsph],
         out_dir: dir.path().to_path_buf(),
+        time_steps: TimeSteps::default(),
     };
     let problems = all();
     let report = verify(&options, &problems, |_| {});

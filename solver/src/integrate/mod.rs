@@ -19,6 +19,7 @@ use crate::eos::EquationOfState;
 use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel};
 use crate::io::output::Checkpoint;
 use crate::kernel::Kernel;
+use crate::neighbour_levels::NeighbourLevels;
 use crate::neighbours::{NeighbourGrid, NeighbourLists};
 use crate::particles::{Particles, PermuteScratch};
 use crate::potential::ExternalPotential;
@@ -28,6 +29,15 @@ use crate::smoothing::NeighbourCountRule;
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+
+/// A substep lists only its active particles, through [`NeighbourLevels`]
+/// without re-sorting, when fewer than 1 / `ACTIVE_SEARCH_FRACTION` of all are
+/// active; otherwise it re-sorts and lists every particle, cheaper per particle.
+/// Measured on the galaxy standard scene to 9.8 Myr with an earlier form of the
+/// level search (scatter grids; 1 thread each, two runs side by side): 62.3 s
+/// with 4, 71.6 s with 1 (the active search whenever not all are active); not
+/// measured again for the present form.
+const ACTIVE_SEARCH_FRACTION: usize = 4;
 
 /// Time-step parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -103,6 +113,8 @@ pub struct Simulation<K, S, V, E, P> {
     /// Whether the SPH terms run (false: test particles).
     hydro: bool,
     grid: NeighbourGrid,
+    /// The search of substeps in which only some particles are active.
+    levels: NeighbourLevels,
     lists: NeighbourLists,
     permute_scratch: PermuteScratch,
     predicted_velocity: Vec<Vector2<f64>>,
@@ -143,7 +155,8 @@ where
     /// Continues an interrupted run from its checkpoint: the particles carry every
     /// field as the last step left them ([`crate::io::output::read_checkpoint`]).
     /// Nothing is recomputed, so the next step is bit for bit the one the
-    /// interrupted run would have taken.
+    /// interrupted run would have taken. With individual steps the neighbour
+    /// lists are listed again (in place) for the limiter of the first block.
     pub fn resume(
         checkpoint: Checkpoint,
         domain: Domain,
@@ -155,7 +168,20 @@ where
         let Checkpoint { particles, time, step, .. } = checkpoint;
         let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, hydro)?;
         sim.steps = step;
+        if hydro && stepping.individual.is_some() {
+            sim.list_every_particle_in_place();
+        }
         Ok(sim)
+    }
+
+    /// The neighbour lists of every particle for its current position and
+    /// smoothing length, without re-sorting: what the limiter reads at the start
+    /// of a block (the last substep's lists hold the same pairs).
+    fn list_every_particle_in_place(&mut self) {
+        let p = &self.particles;
+        let all: Vec<usize> = (0..p.len()).collect();
+        self.levels.build(&p.position, &p.h, K::SUPPORT, &self.domain);
+        self.lists.build_active(&all, &self.levels, &p.position, &p.h, K::SUPPORT);
     }
 
     /// Test particles: no neighbour search, density or SPH forces; every step is the
@@ -200,6 +226,7 @@ where
             particle_updates: 0,
             hydro,
             grid: NeighbourGrid::default(),
+            levels: NeighbourLevels::default(),
             lists: NeighbourLists::default(),
             permute_scratch: PermuteScratch::default(),
             predicted_velocity: Vec::new(),
@@ -341,9 +368,14 @@ where
                 *h = rule.adapt(*h, n);
             }
         });
-        self.update_neighbours()?;
-        let active_indices = self.timeline.as_ref().map(block::Timeline::active);
-        let active = active_indices.as_deref().map_or(Active::All, Active::Only);
+        let n = self.particles.len();
+        let some_active =
+            self.timeline.as_ref().map(block::Timeline::active).filter(|a| a.len() * ACTIVE_SEARCH_FRACTION < n);
+        match &some_active {
+            Some(indices) => self.update_active_neighbours(indices)?,
+            None => self.update_neighbours()?,
+        }
+        let active = some_active.as_deref().map_or(Active::All, Active::Only);
         compute_density(&mut self.particles, &self.lists, self.model.kernel, active);
 
         let p = &self.particles;
@@ -370,9 +402,9 @@ where
         Ok(())
     }
 
-    /// The shear switch (when the viscosity has one; for every particle, from the
-    /// predicted velocities) and the forces of the `active` particles, with the
-    /// viscosity at the predicted velocity.
+    /// The shear switch (when the viscosity has one, from the predicted
+    /// velocities) and the forces of the `active` particles, with the viscosity
+    /// at the predicted velocity.
     fn forces(&mut self, active: Active<'_>) {
         if V::SHEAR_SWITCH {
             compute_shear_switch(
@@ -382,6 +414,7 @@ where
                 &self.lists,
                 &self.domain,
                 self.model.kernel,
+                active,
             );
         }
         compute_forces(
@@ -438,34 +471,38 @@ where
             .into_par_iter()
             .filter(|&i| !rule.accepts(lists.own(i).len() as u32) && timeline.as_ref().is_none_or(|t| t.is_active(i)))
             .collect();
-        if !outside.is_empty() {
-            let grid = &self.grid;
-            let p = &mut self.particles;
-            let positions = &p.position;
-            let settled: Vec<Result<f64, u32>> = outside
-                .par_iter()
-                .map(|&i| rule.settle(p.h[i], |trial| grid.count_within(&positions[i], support * trial, positions)))
-                .collect();
-            for (&i, result) in outside.iter().zip(&settled) {
-                match *result {
-                    Ok(h) => p.h[i] = h,
-                    Err(count) => {
-                        return Err(RunError::NeighbourCountStuck {
-                            id: p.id[i],
-                            count,
-                            min: rule.n_min,
-                            max: rule.n_max,
-                            time: self.time,
-                        })
-                    }
-                }
-            }
-        }
+        let grid = &self.grid;
+        settle(&mut self.particles, rule, K::SUPPORT, self.time, &outside, |x, radius, positions| {
+            grid.count_within(x, radius, positions)
+        })?;
         self.check_periodic_reach()?;
         if !outside.is_empty() {
             self.lists.relist_own(&outside, &self.grid, &self.particles.position, &self.particles.h, support);
         }
         self.lists.build_extra(&self.particles.h, support);
+        Ok(())
+    }
+
+    /// The neighbour search of a substep with only the `active` particles (sorted)
+    /// to list: the particles keep their order, the levels of smoothing length are
+    /// gridded, and the active particles are listed, counted, settled where their
+    /// counts fall outside the rule's bounds, and listed again if any were.
+    fn update_active_neighbours(&mut self, active: &[usize]) -> Result<(), RunError> {
+        let support = K::SUPPORT;
+        let p = &self.particles;
+        self.levels.build(&p.position, &p.h, support, &self.domain);
+        self.lists.build_active(active, &self.levels, &p.position, &p.h, support);
+        let (rule, lists) = (self.smoothing, &self.lists);
+        let outside: Vec<usize> =
+            active.par_iter().copied().filter(|&i| !rule.accepts(lists.own(i).len() as u32)).collect();
+        let levels = &self.levels;
+        settle(&mut self.particles, rule, support, self.time, &outside, |x, radius, _| levels.count_within(x, radius))?;
+        self.check_periodic_reach()?;
+        if !outside.is_empty() {
+            let p = &self.particles;
+            self.levels.build(&p.position, &p.h, support, &self.domain);
+            self.lists.build_active(active, &self.levels, &p.position, &p.h, support);
+        }
         Ok(())
     }
 
@@ -513,6 +550,39 @@ where
             None => Ok(()),
         }
     }
+}
+
+/// New smoothing lengths for the `outside` particles that bring their neighbour
+/// counts, `count(x, radius, positions)` within the support `support h`, inside
+/// the rule's bounds.
+fn settle(
+    particles: &mut Particles,
+    rule: NeighbourCountRule,
+    support: f64,
+    time: f64,
+    outside: &[usize],
+    count: impl Fn(&Vector2<f64>, f64, &[Vector2<f64>]) -> u32 + Sync,
+) -> Result<(), RunError> {
+    let positions = &particles.position;
+    let settled: Vec<Result<f64, u32>> = outside
+        .par_iter()
+        .map(|&i| rule.settle(particles.h[i], |trial| count(&positions[i], support * trial, positions)))
+        .collect();
+    for (&i, result) in outside.iter().zip(&settled) {
+        match *result {
+            Ok(h) => particles.h[i] = h,
+            Err(count) => {
+                return Err(RunError::NeighbourCountStuck {
+                    id: particles.id[i],
+                    count,
+                    min: rule.n_min,
+                    max: rule.n_max,
+                    time,
+                })
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

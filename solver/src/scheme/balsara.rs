@@ -12,13 +12,13 @@
 //! `div v_i = -(1/rho_i) sum_j m_j v_ij . grad_i W(r_ij, h_i)` and
 //! `curl v_i = -(1/rho_i) sum_j m_j v_ij x grad_i W(r_ij, h_i)`.
 
+use crate::active::{evaluate, Active};
 use crate::domain::Domain;
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourLists;
 use crate::particles::Particles;
 use crate::scheme::Viscosity;
 use nalgebra::Vector2;
-use rayon::prelude::*;
 
 /// A viscosity with its pair term scaled by the Balsara switch.
 #[derive(Debug, Clone, Copy)]
@@ -38,8 +38,9 @@ impl<V: Viscosity> Viscosity for BalsaraSwitch<V> {
     }
 }
 
-/// The switch f_i of every particle from the velocities `velocity` (densities,
-/// sound speeds and neighbour lists must be current).
+/// The switch f_i of the `active` particles from the velocities `velocity`
+/// (their densities, sound speeds and neighbour lists must be current); the
+/// other entries of `switch` keep their values.
 pub fn compute_shear_switch<K: Kernel>(
     switch: &mut Vec<f64>,
     particles: &Particles,
@@ -47,10 +48,11 @@ pub fn compute_shear_switch<K: Kernel>(
     lists: &NeighbourLists,
     domain: &Domain,
     kernel: K,
+    active: Active<'_>,
 ) {
     let Particles { position, mass, h, density, sound_speed, .. } = particles;
-    switch.clear();
-    switch.par_extend((0..particles.len()).into_par_iter().map(|i| {
+    switch.resize(particles.len(), 0.0);
+    let value = |i: usize| {
         let (mut divergence, mut curl) = (0.0, 0.0);
         let inv_h = 1.0 / h[i];
         for &j in lists.own(i) {
@@ -66,7 +68,8 @@ pub fn compute_shear_switch<K: Kernel>(
         }
         let (divergence, curl) = ((divergence / density[i]).abs(), (curl / density[i]).abs());
         divergence / (divergence + curl + 1e-4 * sound_speed[i] / h[i])
-    }));
+    };
+    evaluate(active, particles.len(), value, |i, f| switch[i] = f);
 }
 
 #[cfg(test)]

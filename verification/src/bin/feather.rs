@@ -2,9 +2,9 @@
 
 use clap::{Parser, Subcommand};
 use feather::run::{default_out_dir, run_scene, RunFailure, RunOptions};
-use feather::scene::{PotentialChoice, Scene, SchemeChoice};
+use feather::scene::{PotentialChoice, Scene, SchemeChoice, Steps};
 use feather_verify::galaxy::{run_galaxy, GalaxyError};
-use feather_verify::problem::Mode;
+use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
 use feather_verify::sweep::{summarize, write_montage, Case, SweepFile};
 use feather_verify::thesis::{
@@ -66,6 +66,12 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Time steps of the SPH runs: global or individual (test-particle orbits keep their fixed step).
+        #[arg(long, default_value = "global")]
+        steps: String,
+        /// With individual steps: turn the Saitoh & Makino (2009) limiter off.
+        #[arg(long)]
+        no_limiter: bool,
     },
     /// Run every case of a parameter sweep over a galaxy scene and tabulate the analysis.
     Sweep {
@@ -122,8 +128,21 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run { scene, out, threads, resume } => run(scene, out, threads, resume),
-        Command::Verify { quick: _, full, only, schemes, json, out, threads } => {
-            verify(if full { Mode::Full } else { Mode::Quick }, only, schemes, json, out, threads)
+        Command::Verify { quick: _, full, only, schemes, json, out, threads, steps, no_limiter } => {
+            let steps = match steps.as_str() {
+                "global" => Steps::Global,
+                "individual" => Steps::Individual,
+                other => {
+                    eprintln!("error: --steps: unknown choice `{other}`, expected `global` or `individual`");
+                    return ExitCode::from(2);
+                }
+            };
+            if no_limiter && steps == Steps::Global {
+                eprintln!("error: --no-limiter needs --steps individual");
+                return ExitCode::from(2);
+            }
+            let time_steps = TimeSteps { steps, limiter: !no_limiter };
+            verify(if full { Mode::Full } else { Mode::Quick }, only, schemes, json, out, threads, time_steps)
         }
         Command::Sweep { sweep, jobs, emit_jobs, case, summarize, out, threads } => {
             if let Err(code) = set_threads(threads) {
@@ -325,6 +344,7 @@ fn verify(
     json: Option<PathBuf>,
     out: PathBuf,
     threads: Option<usize>,
+    time_steps: TimeSteps,
 ) -> ExitCode {
     if let Err(code) = set_threads(threads) {
         return code;
@@ -346,7 +366,7 @@ fn verify(
             }
         }
     }
-    let options = VerifyOptions { mode, only, schemes: parsed, out_dir: out };
+    let options = VerifyOptions { mode, only, schemes: parsed, out_dir: out, time_steps };
     let report = feather_verify::verify::verify(&options, &problems, |name| eprintln!("verifying {name} ..."));
     print!("{}", report.table());
     if let Some(path) = json {

@@ -101,7 +101,8 @@ fn run_case(
     viscosity: &ViscositySetting,
     context: &Context,
 ) -> Result<VortexRun, ProblemError> {
-    let scene = scene(scheme, resolution, viscosity)?;
+    let mut scene = scene(scheme, resolution, viscosity)?;
+    context.apply_time_steps(&mut scene);
     let name = case_name(scheme, resolution, viscosity);
     let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
     let mut samples = Vec::new();

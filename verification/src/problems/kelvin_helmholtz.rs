@@ -339,7 +339,8 @@ fn run_case(
     map_times: &[f64],
     context: &Context,
 ) -> Result<Growth, ProblemError> {
-    let scene = case.scene(setup, plan)?;
+    let mut scene = case.scene(setup, plan)?;
+    context.apply_time_steps(&mut scene);
     let name = case.name();
     let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
     let mut amplitude = Vec::new();

@@ -206,7 +206,8 @@ impl Curve {
 
 /// Runs the setting with `scheme` and writes its CSV file.
 fn run_case(setting: &Setting, scheme: SchemeChoice, plan: &Plan, context: &Context) -> Result<Curve, ProblemError> {
-    let scene = setting.scene(scheme, plan)?;
+    let mut scene = setting.scene(scheme, plan)?;
+    context.apply_time_steps(&mut scene);
     let name = setting.case_name(scheme);
     let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
     let mut points = Vec::new();
@@ -339,6 +340,7 @@ fn panel(setting: &Setting, series: Vec<Series>) -> Panel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::problem::TimeSteps;
 
     /// A 20 x 20 lattice, N_av = 32 without viscosity, to t = 2: the metrics, files and the physics of the
     /// exact lattice (rpSPH at round-off, below SPH).
@@ -349,6 +351,7 @@ mod tests {
             mode: Mode::Quick,
             schemes: vec![SchemeChoice::Sph, SchemeChoice::Rpsph],
             out_dir: dir.path().to_path_buf(),
+            time_steps: TimeSteps::default(),
         };
         let plan = Plan { particles_across: 20, end: 2.0, neighbour_numbers: vec![32.0], alphas: vec![0.0] };
         let metrics = run_plan(&plan, &context).expect("the problem runs");

@@ -279,7 +279,8 @@ snapshot_interval = {interval:?}
             let mut previous: Option<[f64; 3]> = None;
             let mut errors = Vec::new();
             for &resolution in &self.resolutions {
-                let scene = self.scene(scheme, resolution)?;
+                let mut scene = self.scene(scheme, resolution)?;
+                context.apply_time_steps(&mut scene);
                 let label = format!("{}_{resolution}", scheme_name(scheme));
                 let run = run_tube(&scene, context, &label, &times)?;
                 let row = Row { problem: self.problem, scheme: scheme_name(scheme), resolution, cost: run.cost };
