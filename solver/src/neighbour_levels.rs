@@ -16,7 +16,7 @@
 //! lengths alone, not on the number of threads.
 
 use crate::domain::Domain;
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::{median, NeighbourGrid};
 use nalgebra::Vector2;
 
 /// Levels beyond the last share it (a spread of 2^16 in h).
@@ -37,8 +37,21 @@ struct SortedSet {
 impl SortedSet {
     /// Grids the particles `members` (their positions and smoothing lengths in
     /// `positions` and `h` are those of the members, in the same order).
-    fn build(&mut self, members: &[u32], positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) {
-        let order = self.grid.build(positions, h, support, domain);
+    /// The cells are sized for searches out to `reach`, or by default to the
+    /// members' median support.
+    fn build(
+        &mut self,
+        members: &[u32],
+        positions: &[Vector2<f64>],
+        h: &[f64],
+        reach: Option<f64>,
+        support: f64,
+        domain: &Domain,
+    ) {
+        let order = match reach {
+            Some(reach) => self.grid.build_for_reach(positions, reach, domain),
+            None => self.grid.build(positions, h, support, domain),
+        };
         self.positions.clear();
         self.positions.extend(order.iter().map(|&s| positions[s as usize]));
         self.members.clear();
@@ -64,17 +77,39 @@ pub struct NeighbourLevels {
 
 impl NeighbourLevels {
     /// Grids all particles, bins them by `h` and grids each level, for kernel
-    /// support `support` (in units of h).
-    pub fn build(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) {
+    /// support `support` (in units of h). The grid of all particles has cells
+    /// sized for the supports of the particles `searching` (the active ones,
+    /// whose smoothing lengths are mostly below the median).
+    pub fn build(&mut self, positions: &[Vector2<f64>], h: &[f64], searching: &[usize], support: f64, domain: &Domain) {
+        self.build_all(positions, h, searching, support, domain);
+        self.build_levels(positions, h, support, domain);
+    }
+
+    /// The first part of [`Self::build`]: the grid of all particles, enough for
+    /// [`Self::count_within`].
+    pub fn build_all(
+        &mut self,
+        positions: &[Vector2<f64>],
+        h: &[f64],
+        searching: &[usize],
+        support: f64,
+        domain: &Domain,
+    ) {
         self.support = support;
         if self.identity.len() != h.len() {
             self.identity = (0..h.len() as u32).collect();
         }
-        self.all.build(&self.identity, positions, h, support, domain);
+        let reach = support * median(searching.iter().map(|&i| h[i]), &mut self.member_h);
+        self.all.build(&self.identity, positions, h, Some(reach), support, domain);
+    }
 
+    /// The second part of [`Self::build`]: the levels of smoothing length, for
+    /// the positions of the last [`Self::build_all`] and the smoothing lengths `h`.
+    pub fn build_levels(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) {
+        self.support = support;
         let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
         self.level_of.clear();
-        self.level_of.extend(h.iter().map(|&hj| ((hj / h_min).log2().floor() as usize).min(MAX_LEVELS - 1) as u8));
+        self.level_of.extend(h.iter().map(|&hj| floor_log2(hj / h_min).min(MAX_LEVELS - 1) as u8));
         let count = self.level_of.iter().map(|&k| k as usize + 1).max().unwrap_or(0);
         // Counting sort by level: `by_level[first[k]..first[k + 1]]` are level k's members.
         self.first.clear();
@@ -100,23 +135,32 @@ impl NeighbourLevels {
             self.member_positions.extend(members.iter().map(|&j| positions[j as usize]));
             self.member_h.clear();
             self.member_h.extend(members.iter().map(|&j| h[j as usize]));
-            level.build(members, &self.member_positions, &self.member_h, support, domain);
+            level.build(members, &self.member_positions, &self.member_h, None, support, domain);
         }
     }
 
-    /// Calls `visit(j, r_ij^2)` for every particle j with r_ij < `radius`, then
-    /// for every j with `radius` <= r_ij < S h_j, level by level (only levels
-    /// that reach beyond `radius`); `h` must be that of the last build.
-    pub fn for_each_pair(&self, x: &Vector2<f64>, radius: f64, h: &[f64], mut visit: impl FnMut(usize, f64)) {
+    /// Appends every particle j with r_ij < `radius` to `indices`, and r_ij^2
+    /// to `r2`.
+    pub fn collect_within(&self, x: &Vector2<f64>, radius: f64, indices: &mut Vec<u32>, r2: &mut Vec<f64>) {
         let all = &self.all;
-        all.grid.for_each_within(x, radius, &all.positions, |slot, _, r2| visit(all.members[slot] as usize, r2));
+        let first = indices.len();
+        all.grid.collect_within(x, radius, &all.positions, indices, r2);
+        for slot in &mut indices[first..] {
+            *slot = all.members[*slot as usize];
+        }
+    }
+
+    /// Calls `visit(j)` for every particle j with `radius` <= r_ij < S h_j,
+    /// level by level (only levels that reach beyond `radius`); `h` must be
+    /// that of the last build.
+    pub fn for_each_reaching(&self, x: &Vector2<f64>, radius: f64, h: &[f64], mut visit: impl FnMut(usize)) {
         let r2_own = radius * radius;
         for level in self.levels.iter().filter(|level| level.reach > radius) {
             level.grid.for_each_within(x, level.reach, &level.positions, |slot, _, r2| {
                 let j = level.members[slot] as usize;
                 let reach = self.support * h[j];
                 if r2 >= r2_own && r2 < reach * reach {
-                    visit(j, r2);
+                    visit(j);
                 }
             });
         }
@@ -128,6 +172,12 @@ impl NeighbourLevels {
     }
 }
 
+/// floor(log2 x) for a normal x >= 1, from its binary exponent.
+#[inline]
+fn floor_log2(x: f64) -> usize {
+    ((x.to_bits() >> 52) & 0x7ff).saturating_sub(1023) as usize
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,6 +187,13 @@ mod tests {
     /// Every pair r_ij < S max(h_i, h_j) by brute force, against the levels, with
     /// smoothing lengths spread over a factor 20 and a periodic box.
     #[test]
+    fn the_level_is_the_binary_exponent() {
+        for x in [1.0, 1.5, 2.0, 3.999, 4.0, 1e6] {
+            assert_eq!(floor_log2(x), x.log2().floor() as usize, "{x}");
+        }
+    }
+
+    #[test]
     fn pairs_match_brute_force() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let n = 600;
@@ -144,14 +201,19 @@ mod tests {
         let h: Vec<f64> = (0..n).map(|_| 0.005 * 20f64.powf(rng.random::<f64>())).collect();
         let domain = Domain::periodic_box([0.0, 0.0], [1.0, 1.0]);
         let mut levels = NeighbourLevels::default();
-        levels.build(&positions, &h, 2.0, &domain);
+        let searching: Vec<usize> = (0..n).step_by(7).collect();
+        levels.build(&positions, &h, &searching, 2.0, &domain);
         assert!(levels.levels.len() >= 4);
         for i in (0..n).step_by(7) {
-            let mut found = Vec::new();
-            levels.for_each_pair(&positions[i], 2.0 * h[i], &h, |j, _| found.push(j));
+            let (mut found, mut r2) = (Vec::new(), Vec::new());
+            levels.collect_within(&positions[i], 2.0 * h[i], &mut found, &mut r2);
+            levels.for_each_reaching(&positions[i], 2.0 * h[i], &h, |j| found.push(j as u32));
             found.sort_unstable();
-            let expected: Vec<usize> = (0..n)
-                .filter(|&j| domain.separation(&positions[i], &positions[j]).norm() < 2.0 * h[i].max(h[j]))
+            let expected: Vec<u32> = (0..n as u32)
+                .filter(|&j| {
+                    let j = j as usize;
+                    domain.separation(&positions[i], &positions[j]).norm() < 2.0 * h[i].max(h[j])
+                })
                 .collect();
             assert_eq!(found, expected, "particle {i}");
             let within = (0..n).filter(|&j| domain.separation(&positions[i], &positions[j]).norm() < 0.05).count();

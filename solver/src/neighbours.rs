@@ -98,6 +98,17 @@ impl Axis {
     }
 }
 
+/// Median of `values` (1 for none), sorted in the buffer `scratch`.
+pub(crate) fn median(values: impl Iterator<Item = f64>, scratch: &mut Vec<f64>) -> f64 {
+    scratch.clear();
+    scratch.extend(values);
+    if scratch.is_empty() {
+        return 1.0;
+    }
+    let k = scratch.len() / 2;
+    *scratch.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
 /// Particles binned into cells; rebuilt every step, reusing its buffers.
 #[derive(Debug, Default)]
 pub struct NeighbourGrid {
@@ -114,24 +125,19 @@ pub struct NeighbourGrid {
 }
 
 impl NeighbourGrid {
-    /// Median of `h` (1 for no particles), using the grid's scratch buffer.
-    fn median(&mut self, h: &[f64]) -> f64 {
-        if h.is_empty() {
-            return 1.0;
-        }
-        self.scratch.clear();
-        self.scratch.extend_from_slice(h);
-        let k = h.len() / 2;
-        *self.scratch.select_nth_unstable_by(k, f64::total_cmp).1
-    }
-
     /// Bins `positions` for kernel support `support` (in units of h) and returns
     /// the order that sorts them by cell: new index k is old index `order[k]`.
     /// The caller must reorder its positions by it before querying.
     pub fn build(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) -> &[u32] {
+        let median_h = median(h.iter().copied(), &mut self.scratch);
+        self.build_for_reach(positions, support * median_h, domain)
+    }
+
+    /// As [`Self::build`], with cells sized for searches out to about `reach`
+    /// (the support of the particles that will search, not of those binned).
+    pub fn build_for_reach(&mut self, positions: &[Vector2<f64>], reach: f64, domain: &Domain) -> &[u32] {
         let n = positions.len();
-        let median_h = self.median(h);
-        let target = (support * median_h).max(f64::MIN_POSITIVE);
+        let target = reach.max(f64::MIN_POSITIVE);
         self.axes = self.choose_axes(positions, target, domain);
         self.domain = Some(*domain);
 
@@ -507,14 +513,8 @@ impl NeighbourLists {
                 if listed.next_if_eq(&&i).is_some() {
                     let reach = support * h[i];
                     let extra_from = pairs.len();
-                    levels.for_each_pair(&positions[i], reach, h, |j, dist2| {
-                        if dist2 < reach * reach {
-                            own.push(j as u32);
-                            r2.push(dist2);
-                        } else {
-                            pairs.push((i as u32, j as u32));
-                        }
-                    });
+                    levels.collect_within(&positions[i], reach, own, r2);
+                    levels.for_each_reaching(&positions[i], reach, h, |j| pairs.push((i as u32, j as u32)));
                     pairs[extra_from..].sort_unstable();
                 }
                 start.push(own.len() as u32);

@@ -52,6 +52,9 @@ pub struct RunSummary {
     /// Particle updates this invocation made: `particles x steps_run` with one
     /// global step, fewer with individual steps.
     pub particle_updates: u64,
+    /// This invocation's particle updates by time bin (index: bin; all in bin 0
+    /// with one global step).
+    pub updates_by_bin: Vec<u64>,
     /// Wall time of this invocation.
     pub wall_seconds: f64,
     pub initial: Totals,
@@ -443,6 +446,7 @@ where
         steps: sim.steps,
         steps_run: sim.steps - steps_before,
         particle_updates: sim.particle_updates,
+        updates_by_bin: sim.updates_by_bin.clone(),
         wall_seconds: start.elapsed().as_secs_f64(),
         initial,
         last,

@@ -116,6 +116,9 @@ fn a_point_explosion_takes_fewer_particle_updates_with_individual_steps() {
         individual.particle_updates,
         global.particle_updates
     );
+    assert_eq!(global.updates_by_bin, vec![global.particle_updates]);
+    assert!(individual.updates_by_bin.len() > 1, "bins {:?}", individual.updates_by_bin);
+    assert_eq!(individual.updates_by_bin.iter().sum::<u64>(), individual.particle_updates);
 }
 
 /// The limiter is what keeps the blast right: without it the shock runs into

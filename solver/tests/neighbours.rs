@@ -155,7 +155,7 @@ fn active_lists_through_levels_equal_a_full_build() {
             active.sort_unstable();
             active.dedup();
             let mut levels = NeighbourLevels::default();
-            levels.build(&position, &h, SUPPORT, &domain);
+            levels.build(&position, &h, &active, SUPPORT, &domain);
             let mut partial = NeighbourLists::default();
             partial.build_active(&active, &levels, &position, &h, SUPPORT);
             for i in 0..position.len() {

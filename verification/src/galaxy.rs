@@ -106,6 +106,8 @@ pub struct GalaxyResult {
     pub wall_seconds: f64,
     /// Particle updates (force evaluations of one particle) of this invocation.
     pub particle_updates_run: u64,
+    /// Those updates by time bin (index: bin; all in bin 0 with one global step).
+    pub updates_by_bin_run: Vec<u64>,
     pub particle_steps_per_second: f64,
     pub snapshots: usize,
     /// The snapshot nearest 74.8 Myr.
@@ -172,6 +174,7 @@ pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool, resume: bool) -> Re
         steps_run: summary.steps_run,
         wall_seconds: summary.wall_seconds,
         particle_updates_run: summary.particle_updates,
+        updates_by_bin_run: summary.updates_by_bin.clone(),
         particle_steps_per_second: summary.particle_steps_per_second(),
         snapshots: rows.len(),
         comparison,

@@ -29,7 +29,7 @@ use crate::potential::ExternalPotential;
 use crate::scheme::{Scheme, Viscosity};
 #[cfg(doc)]
 use crate::timebins::LIMITER_RATIO;
-use crate::timebins::{bin_for, length, next_bin, LIMITER_BINS, TICKS};
+use crate::timebins::{bin_for, length, next_bin, LIMITER_BINS, MAX_DEPTH, TICKS};
 use rayon::prelude::*;
 
 /// The particles' steps within the current block.
@@ -140,7 +140,14 @@ where
                 self.apply_internal_energy(Active::Only(&active));
             }
             self.steps += 1;
-            self.particle_updates += active.len() as u64;
+            let t = self.timeline.as_ref().expect("set above");
+            let mut by_bin = [0u64; MAX_DEPTH as usize + 1];
+            for &i in &active {
+                by_bin[usize::from(t.bin[i])] += 1;
+            }
+            for (bin, &count) in by_bin.iter().enumerate().filter(|(_, &c)| c > 0) {
+                self.count_updates(bin as u8, count);
+            }
             self.check_finite()?;
             if next == TICKS {
                 break;

@@ -110,6 +110,9 @@ pub struct Simulation<K, S, V, E, P> {
     pub steps: u64,
     /// Particle updates (force evaluations of one particle) over all steps.
     pub particle_updates: u64,
+    /// The particle updates by time bin of the step they ended (index: bin;
+    /// one global step counts in bin 0), trailing empty bins left out.
+    pub updates_by_bin: Vec<u64>,
     /// Whether the SPH terms run (false: test particles).
     hydro: bool,
     grid: NeighbourGrid,
@@ -180,7 +183,7 @@ where
     fn list_every_particle_in_place(&mut self) {
         let p = &self.particles;
         let all: Vec<usize> = (0..p.len()).collect();
-        self.levels.build(&p.position, &p.h, K::SUPPORT, &self.domain);
+        self.levels.build(&p.position, &p.h, &all, K::SUPPORT, &self.domain);
         self.lists.build_active(&all, &self.levels, &p.position, &p.h, K::SUPPORT);
     }
 
@@ -224,6 +227,7 @@ where
             time,
             steps: 0,
             particle_updates: 0,
+            updates_by_bin: Vec::new(),
             hydro,
             grid: NeighbourGrid::default(),
             levels: NeighbourLevels::default(),
@@ -330,12 +334,22 @@ where
             self.external_forces();
         }
         self.kick(half);
-        self.particle_updates += self.particles.len() as u64;
+        self.count_updates(0, self.particles.len() as u64);
         if E::EVOLVES_ENERGY && self.hydro {
             self.apply_internal_energy(Active::All);
         }
         self.steps += 1;
         self.check_finite()
+    }
+
+    /// Counts `updates` particle updates in time bin `bin`.
+    fn count_updates(&mut self, bin: u8, updates: u64) {
+        let bin = usize::from(bin);
+        if self.updates_by_bin.len() <= bin {
+            self.updates_by_bin.resize(bin + 1, 0);
+        }
+        self.updates_by_bin[bin] += updates;
+        self.particle_updates += updates;
     }
 
     /// Moves every particle by `v dt`.
@@ -369,13 +383,19 @@ where
             }
         });
         let n = self.particles.len();
-        let some_active =
-            self.timeline.as_ref().map(block::Timeline::active).filter(|a| a.len() * ACTIVE_SEARCH_FRACTION < n);
-        match &some_active {
-            Some(indices) => self.update_active_neighbours(indices)?,
-            None => self.update_neighbours()?,
+        let mut active_indices = self.timeline.as_ref().map(block::Timeline::active);
+        match &active_indices {
+            Some(indices) if indices.len() * ACTIVE_SEARCH_FRACTION < n => self.update_active_neighbours(indices)?,
+            _ => {
+                self.update_neighbours()?;
+                // The re-sort has moved the active particles.
+                active_indices = self.timeline.as_ref().map(block::Timeline::active);
+            }
         }
-        let active = some_active.as_deref().map_or(Active::All, Active::Only);
+        let active = match &active_indices {
+            Some(indices) if indices.len() < n => Active::Only(indices),
+            _ => Active::All,
+        };
         compute_density(&mut self.particles, &self.lists, self.model.kernel, active);
 
         let p = &self.particles;
@@ -484,25 +504,25 @@ where
     }
 
     /// The neighbour search of a substep with only the `active` particles (sorted)
-    /// to list: the particles keep their order, the levels of smoothing length are
-    /// gridded, and the active particles are listed, counted, settled where their
-    /// counts fall outside the rule's bounds, and listed again if any were.
+    /// to list: the particles keep their order; all of them are gridded, the
+    /// active ones whose neighbour counts fall outside the rule's bounds are
+    /// settled, then the levels of smoothing length are gridded and the active
+    /// particles listed.
     fn update_active_neighbours(&mut self, active: &[usize]) -> Result<(), RunError> {
         let support = K::SUPPORT;
         let p = &self.particles;
-        self.levels.build(&p.position, &p.h, support, &self.domain);
-        self.lists.build_active(active, &self.levels, &p.position, &p.h, support);
-        let (rule, lists) = (self.smoothing, &self.lists);
-        let outside: Vec<usize> =
-            active.par_iter().copied().filter(|&i| !rule.accepts(lists.own(i).len() as u32)).collect();
-        let levels = &self.levels;
+        self.levels.build_all(&p.position, &p.h, active, support, &self.domain);
+        let (rule, levels) = (self.smoothing, &self.levels);
+        let outside: Vec<usize> = active
+            .par_iter()
+            .copied()
+            .filter(|&i| !rule.accepts(levels.count_within(&p.position[i], support * p.h[i])))
+            .collect();
         settle(&mut self.particles, rule, support, self.time, &outside, |x, radius, _| levels.count_within(x, radius))?;
         self.check_periodic_reach()?;
-        if !outside.is_empty() {
-            let p = &self.particles;
-            self.levels.build(&p.position, &p.h, support, &self.domain);
-            self.lists.build_active(active, &self.levels, &p.position, &p.h, support);
-        }
+        let p = &self.particles;
+        self.levels.build_levels(&p.position, &p.h, support, &self.domain);
+        self.lists.build_active(active, &self.levels, &p.position, &p.h, support);
         Ok(())
     }
 
