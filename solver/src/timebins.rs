@@ -51,6 +51,23 @@ pub fn bin_for(dt: f64, base: f64) -> Option<u8> {
     (bin <= MAX_DEPTH).then_some(bin as u8)
 }
 
+/// The largest power of two at most `dt` (`dt` itself when it is not a
+/// positive finite number).
+pub fn power_of_two_at_most(dt: f64) -> f64 {
+    if !(dt.is_finite() && dt > 0.0) {
+        return dt;
+    }
+    let mut power = 2f64.powi(dt.log2().floor() as i32);
+    // log2 can round across a power of two; settle on the exact condition.
+    while power > dt {
+        power *= 0.5;
+    }
+    while 2.0 * power <= dt {
+        power *= 2.0;
+    }
+    power
+}
+
 /// The longest bin whose steps may start at `tick` (tick 0 allows bin 0).
 #[inline]
 pub fn shortest_aligned(tick: u64) -> u8 {
@@ -92,6 +109,19 @@ mod tests {
                 assert!(1.0 / 2f64.powi(bin as i32) <= dt, "dt {dt}, bin {bin}");
                 assert!(bin == 0 || 1.0 / 2f64.powi(bin as i32 - 1) > dt, "dt {dt}, bin {bin}");
             }
+        }
+    }
+
+    #[test]
+    fn blocks_are_powers_of_two() {
+        assert_eq!(power_of_two_at_most(1.0), 1.0);
+        assert_eq!(power_of_two_at_most(0.0042), 1.0 / 256.0);
+        assert_eq!(power_of_two_at_most(3.0), 2.0);
+        assert_eq!(power_of_two_at_most(0.0), 0.0);
+        for k in -60..60 {
+            let dt = 1.37f64.powi(k);
+            let p = power_of_two_at_most(dt);
+            assert!(p <= dt && 2.0 * p > dt && p.log2().fract() == 0.0, "dt {dt}, power {p}");
         }
     }
 

@@ -21,7 +21,8 @@ fn same_files(a: &Path, b: &Path, names: &[&str]) {
 }
 
 /// A jittered periodic lattice of ideal gas whose criterion steps all exceed
-/// `dt_max`, so that every particle stays in bin 0.
+/// `dt_max`, so that every particle stays in bin 0. `dt_max` is a power of
+/// two (2^-13), as individual steps' blocks are, and the end 160 of it.
 fn lattice(time: &str) -> Scene {
     let text = format!(
         r#"
@@ -43,8 +44,8 @@ pressure = 1.0
 kind = "ideal_gas"
 gamma = 1.6666666666666667
 [time]
-end = 0.02
-dt_max = 1e-4
+end = 0.01953125
+dt_max = 1.220703125e-4
 {time}
 "#
     );
@@ -85,7 +86,7 @@ fn with_every_particle_in_bin_0_a_block_is_the_global_step() {
     let (global, individual) = (dir.path().join("global"), dir.path().join("individual"));
     let a = run_with_threads(&lattice(""), 2, &global);
     let b = run_with_threads(&lattice("steps = \"individual\""), 2, &individual);
-    assert_eq!(a.steps, 200);
+    assert_eq!(a.steps, 160);
     assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
     same_files(&global, &individual, &["snapshot_0005.npz", "snapshot_0010.npz", "conserved.csv"]);
 }

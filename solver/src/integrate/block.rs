@@ -29,7 +29,7 @@ use crate::potential::ExternalPotential;
 use crate::scheme::{Scheme, Viscosity};
 #[cfg(doc)]
 use crate::timebins::LIMITER_RATIO;
-use crate::timebins::{bin_for, length, next_bin, LIMITER_BINS, MAX_DEPTH, TICKS};
+use crate::timebins::{bin_for, length, next_bin, power_of_two_at_most, LIMITER_BINS, MAX_DEPTH, TICKS};
 use rayon::prelude::*;
 
 /// The particles' steps within the current block.
@@ -90,7 +90,11 @@ where
     P: ExternalPotential,
 {
     /// The length of the next block: the longest step any particle's criterion
-    /// allows, capped by `dt_max`, with the particle that allows it.
+    /// allows, capped by `dt_max`, rounded down to a power of two (in the code's
+    /// unit of time), with the particle that allows it. The power of two puts
+    /// the bins' edges at fixed steps, 2^k, rather than at the longest step, so
+    /// that particles whose steps differ by round-off alone (those of a uniform
+    /// state) share a bin.
     pub(super) fn block_step(&self) -> TimeStep {
         let p = &self.particles;
         let (dt, i, criterion) = (0..p.len())
@@ -102,8 +106,10 @@ where
             .reduce(|| (0.0, usize::MAX, "none"), |a, b| if (b.0, a.1) > (a.0, b.1) { b } else { a });
         let id = p.id.get(i).copied().unwrap_or(0);
         match self.stepping.dt_max {
-            Some(cap) if cap < dt || i == usize::MAX => TimeStep { dt: cap, id, criterion: "dt_max" },
-            _ => TimeStep { dt, id, criterion },
+            Some(cap) if cap < dt || i == usize::MAX => {
+                TimeStep { dt: power_of_two_at_most(cap), id, criterion: "dt_max" }
+            }
+            _ => TimeStep { dt: power_of_two_at_most(dt), id, criterion },
         }
     }
 

@@ -479,11 +479,7 @@ where
     /// only the active ones among them (the others keep the h of their last step).
     fn update_neighbours(&mut self) -> Result<(), RunError> {
         let support = K::SUPPORT;
-        let order = self.grid.build(&self.particles.position, &self.particles.h, support, &self.domain);
-        self.particles.permute(order, &mut self.permute_scratch);
-        if let Some(timeline) = &mut self.timeline {
-            timeline.permute(order);
-        }
+        self.sort_by_cell();
         self.lists.build_own(&self.grid, &self.particles.position, &self.particles.h, support);
         let rule = self.smoothing;
         let (lists, timeline) = (&self.lists, &self.timeline);
@@ -501,6 +497,19 @@ where
         }
         self.lists.build_extra(&self.particles.h, support);
         Ok(())
+    }
+
+    /// Grids the particles and reorders them by cell.
+    fn sort_by_cell(&mut self) {
+        let order = self.grid.build(&self.particles.position, &self.particles.h, K::SUPPORT, &self.domain);
+        self.particles.permute(order, &mut self.permute_scratch);
+        if let Some(timeline) = &mut self.timeline {
+            timeline.permute(order);
+        }
+        // Inactive particles keep their switch from their last step.
+        if self.shear_switch.len() == order.len() {
+            self.shear_switch = order.iter().map(|&k| self.shear_switch[k as usize]).collect();
+        }
     }
 
     /// The neighbour search of a substep with only the `active` particles (sorted)
