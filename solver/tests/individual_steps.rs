@@ -3,22 +3,12 @@
 //! for any number of threads, and a point explosion, with its spread of steps,
 //! takes fewer particle updates and needs the limiter to conserve energy.
 
+mod support;
+
 use feather::run::{run_scene, RunOptions, RunSummary};
 use feather::scene::Scene;
 use std::path::Path;
-
-fn run_with_threads(scene: &Scene, threads: usize, out: &Path) -> RunSummary {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let options = RunOptions { out: out.to_path_buf(), progress: false, resume: false };
-    pool.install(|| run_scene(scene, &options)).unwrap()
-}
-
-fn same_files(a: &Path, b: &Path, names: &[&str]) {
-    for name in names {
-        let (x, y) = (std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap());
-        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
-    }
-}
+use support::{run_with_threads, same_files};
 
 /// A jittered periodic lattice of ideal gas whose criterion steps all exceed
 /// `dt_max`, so that every particle stays in bin 0. `dt_max` is a power of
@@ -84,8 +74,8 @@ snapshot_interval = 0.01
 fn with_every_particle_in_bin_0_a_block_is_the_global_step() {
     let dir = tempfile::tempdir().unwrap();
     let (global, individual) = (dir.path().join("global"), dir.path().join("individual"));
-    let a = run_with_threads(&lattice(""), 2, &global);
-    let b = run_with_threads(&lattice("steps = \"individual\""), 2, &individual);
+    let a = run_with_threads(&lattice(""), 2, &global).unwrap();
+    let b = run_with_threads(&lattice("steps = \"individual\""), 2, &individual).unwrap();
     assert_eq!(a.steps, 160);
     assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
     same_files(&global, &individual, &["snapshot_0005.npz", "snapshot_0010.npz", "conserved.csv"]);
@@ -96,8 +86,8 @@ fn individual_steps_are_bit_identical_for_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
     let scene = sedov("steps = \"individual\"");
     let (one, two) = (dir.path().join("one"), dir.path().join("two"));
-    let a = run_with_threads(&scene, 1, &one);
-    let b = run_with_threads(&scene, 2, &two);
+    let a = run_with_threads(&scene, 1, &one).unwrap();
+    let b = run_with_threads(&scene, 2, &two).unwrap();
     assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
     same_files(&one, &two, &["snapshot_0001.npz", "snapshot_0002.npz", "conserved.csv"]);
 }
@@ -108,8 +98,8 @@ fn individual_steps_are_bit_identical_for_one_and_two_threads() {
 #[test]
 fn a_point_explosion_takes_fewer_particle_updates_with_individual_steps() {
     let dir = tempfile::tempdir().unwrap();
-    let global = run_with_threads(&sedov(""), 2, &dir.path().join("global"));
-    let individual = run_with_threads(&sedov("steps = \"individual\""), 2, &dir.path().join("individual"));
+    let global = run_with_threads(&sedov(""), 2, &dir.path().join("global")).unwrap();
+    let individual = run_with_threads(&sedov("steps = \"individual\""), 2, &dir.path().join("individual")).unwrap();
     assert_eq!(global.particle_updates, global.steps * global.particles as u64);
     assert!(
         individual.particle_updates < global.particle_updates,
@@ -127,8 +117,9 @@ fn a_point_explosion_takes_fewer_particle_updates_with_individual_steps() {
 #[test]
 fn without_the_limiter_a_point_explosion_conserves_energy_worse() {
     let dir = tempfile::tempdir().unwrap();
-    let with = run_with_threads(&sedov("steps = \"individual\""), 2, &dir.path().join("with"));
-    let without = run_with_threads(&sedov("steps = \"individual\"\nlimiter = false"), 2, &dir.path().join("without"));
+    let with = run_with_threads(&sedov("steps = \"individual\""), 2, &dir.path().join("with")).unwrap();
+    let without =
+        run_with_threads(&sedov("steps = \"individual\"\nlimiter = false"), 2, &dir.path().join("without")).unwrap();
     let change = |s: &RunSummary| ((s.last.total_energy - s.initial.total_energy) / s.initial.total_energy).abs();
     // 1e-3: the Sedov verification problem's energy threshold (verification/src/problems/sedov.rs).
     assert!(change(&with) < 1e-3, "energy changed by {:e} with the limiter", change(&with));

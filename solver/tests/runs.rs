@@ -1,10 +1,13 @@
 //! Whole runs: bit-identical results for 1 and 2 threads, and run-time failures
 //! that name the particle, field and time after writing the last good state.
 
+mod support;
+
 use feather::integrate::RunError;
 use feather::run::{run_scene, RunFailure, RunOptions};
 use feather::scene::Scene;
 use std::path::Path;
+use support::{run_with_threads, same_files};
 
 fn scene(scheme: &str, extra_time: &str, domain: &str, velocity: &str) -> Scene {
     let text = format!(
@@ -36,12 +39,6 @@ end = 0.2
 
 const PERIODIC: &str = "min = [0.0, 0.0]\nmax = [1.0, 1.0]\nperiodic = [true, true]";
 
-fn run_with_threads(scene: &Scene, threads: usize, out: &Path) -> Result<feather::run::RunSummary, RunFailure> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let options = RunOptions { out: out.to_path_buf(), progress: false, resume: false };
-    pool.install(|| run_scene(scene, &options))
-}
-
 /// Every snapshot is identical byte for byte with 1 and 2 threads (gather loops,
 /// fixed-order sums, stable sorts).
 #[test]
@@ -55,11 +52,7 @@ fn runs_are_bit_identical_for_one_and_two_threads() {
         let b = run_with_threads(&scene, 2, &two).unwrap();
         assert!(a.steps > 10, "{scheme}: only {} steps", a.steps);
         assert_eq!(a.steps, b.steps);
-        for name in ["snapshot_0000.npz", "snapshot_0005.npz", "snapshot_0010.npz", "conserved.csv"] {
-            let x = std::fs::read(one.join(name)).unwrap();
-            let y = std::fs::read(two.join(name)).unwrap();
-            assert!(x == y, "{scheme}: {name} differs between 1 and 2 threads");
-        }
+        same_files(&one, &two, &["snapshot_0000.npz", "snapshot_0005.npz", "snapshot_0010.npz", "conserved.csv"]);
     }
 }
 

@@ -2,7 +2,7 @@
 //! its JSON fields, and meets its thresholds, except the misses listed here.
 //! A listed miss that starts passing fails the test too, so the list stays true.
 
-use feather::scene::SchemeChoice;
+use feather::scene::{SchemeChoice, Steps};
 use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
 use feather_verify::verify::{verify, VerifyOptions};
@@ -48,28 +48,25 @@ fn matches(pattern: &(&str, &str, usize, &str), m: &feather_verify::metric::Metr
         && (metric == "*" || metric == m.metric)
 }
 
-#[test]
-fn quick_suite_runs_and_meets_its_thresholds_except_known_misses() {
+/// Runs the quick suite with `time_steps` in a fresh folder and prints its table.
+fn quick_suite(time_steps: TimeSteps) -> (tempfile::TempDir, feather_verify::verify::VerifyReport) {
     let dir = tempfile::tempdir().unwrap();
     let options = VerifyOptions {
         mode: Mode::Quick,
         only: Vec::new(),
         schemes: vec![SchemeChoice::Sph, SchemeChoice::Rpsph],
         out_dir: dir.path().to_path_buf(),
-        time_steps: TimeSteps::default(),
+        time_steps,
     };
-    let problems = all();
-    let report = verify(&options, &problems, |_| {});
+    let report = verify(&options, &all(), |_| {});
     println!("{}", report.table());
     assert!(report.failures.is_empty(), "problems that did not run: {:?}", report.failures);
-    for problem in &problems {
-        assert!(report.results.iter().any(|m| m.problem == problem.name()), "{} gave no metrics", problem.name());
-        let folder = dir.path().join(problem.name());
-        let has_png =
-            std::fs::read_dir(&folder).unwrap().any(|e| e.unwrap().path().extension().is_some_and(|x| x == "png"));
-        assert!(has_png, "{} wrote no PNG", problem.name());
-    }
-    let unexpected: Vec<String> = report
+    (dir, report)
+}
+
+/// The missed thresholds that [`KNOWN_MISSES`] does not list.
+fn newly_missed(report: &feather_verify::verify::VerifyReport) -> Vec<String> {
+    report
         .results
         .iter()
         .filter(|m| !m.pass && !KNOWN_MISSES.iter().any(|k| matches(k, m)))
@@ -79,7 +76,20 @@ fn quick_suite_runs_and_meets_its_thresholds_except_known_misses() {
                 m.problem, m.scheme, m.resolution, m.metric, m.value, m.threshold
             )
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn quick_suite_runs_and_meets_its_thresholds_except_known_misses() {
+    let (dir, report) = quick_suite(TimeSteps::default());
+    for problem in &all() {
+        assert!(report.results.iter().any(|m| m.problem == problem.name()), "{} gave no metrics", problem.name());
+        let folder = dir.path().join(problem.name());
+        let has_png =
+            std::fs::read_dir(&folder).unwrap().any(|e| e.unwrap().path().extension().is_some_and(|x| x == "png"));
+        assert!(has_png, "{} wrote no PNG", problem.name());
+    }
+    let unexpected = newly_missed(&report);
     assert!(unexpected.is_empty(), "thresholds newly missed:\n{}", unexpected.join("\n"));
     let now_passing: Vec<_> =
         KNOWN_MISSES.iter().filter(|k| !report.results.iter().any(|m| !m.pass && matches(k, m))).collect();
@@ -103,4 +113,13 @@ fn quick_suite_runs_and_meets_its_thresholds_except_known_misses() {
     ] {
         assert!(json["results"][0].get(key).is_some(), "result lacks `{key}`");
     }
+}
+
+/// Individual time steps (with the limiter) must meet every threshold the
+/// global step meets.
+#[test]
+fn quick_suite_with_individual_steps_misses_no_more_than_the_global_step() {
+    let (_dir, report) = quick_suite(TimeSteps { steps: Steps::Individual, limiter: true });
+    let unexpected = newly_missed(&report);
+    assert!(unexpected.is_empty(), "thresholds missed with individual steps only:\n{}", unexpected.join("\n"));
 }
