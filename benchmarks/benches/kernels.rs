@@ -13,11 +13,11 @@ use feather::active::Active;
 use feather::eos::Isothermal;
 use feather::hydro::{compute_density, compute_forces, ForceModel};
 use feather::integrate::{Simulation, TimeStepping};
-use feather::kernel::{CubicSpline2D, Kernel};
+use feather::kernel::CubicSpline2D;
 use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use feather::scheme::{RelativePressureSph, StandardSph};
 use feather::smoothing::NeighbourCountRule;
-use feather_benchmarks::{box_simulation, density_f32, evolved_disk, VISCOSITY};
+use feather_benchmarks::{box_model, box_simulation, density_f32, evolved_disk, neighbour_search, VISCOSITY};
 use std::time::Duration;
 
 fn sizes() -> Vec<usize> {
@@ -49,14 +49,7 @@ fn bench_neighbour_search(
 ) {
     let mut grid = NeighbourGrid::default();
     let mut lists = NeighbourLists::default();
-    let support = CubicSpline2D::SUPPORT;
-    group.bench_function(id, |b| {
-        b.iter(|| {
-            grid.build(&particles.position, &particles.h, support, domain);
-            lists.build(&grid, &particles.position, &particles.h, support);
-            lists.total_pairs()
-        })
-    });
+    group.bench_function(id, |b| b.iter(|| neighbour_search(&mut grid, &mut lists, particles, domain)));
 }
 
 fn uniform_box(c: &mut Criterion) {
@@ -87,20 +80,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "force", n);
             let velocity = sim.particles.velocity.clone();
-            let sph = ForceModel {
-                kernel: CubicSpline2D,
-                scheme: StandardSph,
-                viscosity: VISCOSITY,
-                eos: Isothermal { sound_speed: 1.0 },
-                potential: feather::potential::NoPotential,
-            };
-            let rpsph = ForceModel {
-                kernel: CubicSpline2D,
-                scheme: RelativePressureSph,
-                viscosity: VISCOSITY,
-                eos: Isothermal { sound_speed: 1.0 },
-                potential: feather::potential::NoPotential,
-            };
+            let (sph, rpsph) = (box_model(StandardSph), box_model(RelativePressureSph));
             group.bench_function(BenchmarkId::new("sph_monaghan", n), |b| {
                 b.iter(|| {
                     compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &sph, 0.0, Active::All)

@@ -3,17 +3,19 @@
 //! with ~32 neighbours per particle, and a galaxy disk after some spiral
 //! evolution, with its wide range of smoothing lengths.
 
+use feather::active::Active;
 use feather::domain::Domain;
 use feather::eos::Isothermal;
-use feather::hydro::ForceModel;
+use feather::hydro::{compute_density, compute_forces, ForceModel};
 use feather::ic::lattice::{Lattice, LatticeKind};
 use feather::integrate::{Simulation, TimeStepping};
-use feather::kernel::CubicSpline2D;
+use feather::kernel::{CubicSpline2D, Kernel};
+use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use feather::particles::Particles;
 use feather::potential::{NoPotential, SpiralGalaxy};
 use feather::run::{run_scene_observed, RunOptions};
 use feather::scene::Scene;
-use feather::scheme::{MonaghanViscosity, Scheme};
+use feather::scheme::{MonaghanViscosity, RelativePressureSph, Scheme, StandardSph};
 use feather::smoothing::NeighbourCountRule;
 use std::path::Path;
 
@@ -34,21 +36,96 @@ pub fn uniform_box(n: usize) -> (Particles, Domain) {
     (particles, Domain::periodic_box([0.0, 0.0], [1.0, 1.0]))
 }
 
+/// The uniform box's force model with `scheme`: isothermal c_s = 1, Monaghan viscosity, no potential.
+pub fn box_model<S: Scheme>(scheme: S) -> ForceModel<CubicSpline2D, S, MonaghanViscosity, Isothermal, NoPotential> {
+    ForceModel {
+        kernel: CubicSpline2D,
+        scheme,
+        viscosity: VISCOSITY,
+        eos: Isothermal { sound_speed: 1.0 },
+        potential: NoPotential,
+    }
+}
+
 /// A simulation of the uniform box with `scheme`, isothermal c_s = 1.
 pub fn box_simulation<S: Scheme>(
     n: usize,
     scheme: S,
 ) -> Simulation<CubicSpline2D, S, MonaghanViscosity, Isothermal, NoPotential> {
     let (particles, domain) = uniform_box(n);
-    let model = ForceModel {
-        kernel: CubicSpline2D,
-        scheme,
-        viscosity: VISCOSITY,
-        eos: Isothermal { sound_speed: 1.0 },
-        potential: NoPotential,
-    };
-    Simulation::new(particles, domain, model, NeighbourCountRule::default(), TimeStepping::default(), 0.0)
+    Simulation::new(particles, domain, box_model(scheme), NeighbourCountRule::default(), TimeStepping::default(), 0.0)
         .expect("the benchmark box is a valid initial state")
+}
+
+/// The neighbour search of every step: grid build and pair lists; returns the pair count.
+pub fn neighbour_search(
+    grid: &mut NeighbourGrid,
+    lists: &mut NeighbourLists,
+    particles: &Particles,
+    domain: &Domain,
+) -> usize {
+    grid.build(&particles.position, &particles.h, CubicSpline2D::SUPPORT, domain);
+    lists.build(grid, &particles.position, &particles.h, CubicSpline2D::SUPPORT);
+    lists.total_pairs()
+}
+
+/// The median wall time per particle of one hot loop on the uniform box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KernelTiming {
+    /// `neighbour_search`, `density`, `force` or `kdk_step`.
+    pub kernel: &'static str,
+    /// `sph`, `rpsph`, or `-` where the scheme does not enter.
+    pub scheme: &'static str,
+    pub particles: usize,
+    pub repeats: usize,
+    pub ns_per_particle: f64,
+}
+
+/// Times the loops the criterion benches measure (`benches/kernels.rs`) on the
+/// uniform box of about `n` particles: the median of `repeats` calls each, after
+/// one call to warm the caches. A summary for reports; criterion's statistics
+/// are in the benches.
+pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
+    let mut sim = box_simulation(n, StandardSph);
+    let particles_len = sim.particles.len();
+    let timing = |kernel, scheme, f: &mut dyn FnMut()| {
+        f();
+        let mut seconds: Vec<f64> = (0..repeats.max(1))
+            .map(|_| {
+                let start = std::time::Instant::now();
+                f();
+                start.elapsed().as_secs_f64()
+            })
+            .collect();
+        seconds.sort_by(f64::total_cmp);
+        let median = seconds[seconds.len() / 2];
+        KernelTiming {
+            kernel,
+            scheme,
+            particles: particles_len,
+            repeats: seconds.len(),
+            ns_per_particle: median * 1e9 / particles_len as f64,
+        }
+    };
+    let (mut grid, mut lists) = (NeighbourGrid::default(), NeighbourLists::default());
+    let mut particles = sim.particles.clone();
+    let velocity = sim.particles.velocity.clone();
+    let (sph, rpsph) = (box_model(StandardSph), box_model(RelativePressureSph));
+    let mut timings = vec![
+        timing("neighbour_search", "-", &mut || {
+            neighbour_search(&mut grid, &mut lists, &sim.particles, &sim.domain);
+        }),
+        timing("density", "-", &mut || compute_density(&mut particles, sim.lists(), CubicSpline2D, Active::All)),
+        timing("force", "sph", &mut || {
+            compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &sph, 0.0, Active::All)
+        }),
+        timing("force", "rpsph", &mut || {
+            compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &rpsph, 0.0, Active::All)
+        }),
+    ];
+    let dt = sim.time_step().dt;
+    timings.push(timing("kdk_step", "sph", &mut || sim.step(dt).expect("the benchmark box steps")));
+    timings
 }
 
 /// The galaxy disk of `scenes/galaxy_standard.toml` with `n` particles after

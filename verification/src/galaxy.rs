@@ -9,7 +9,7 @@
 //! - `map_NNNN.png`, `map_NNNN.npz`: the map (log colour scale, potential minima
 //!   and the shear box drawn over it) and its values (`sigma`, shape (ny, nx), row 0
 //!   at y_min; `extent` = [x_min, x_max, y_min, y_max] kpc; `time_myr`);
-//! - `shear_NNNN.png`: velocity along the arm against distance from the minimum;
+//! - `shear_NNNN.png` and `.csv`: velocity along the arm against distance from the minimum;
 //! - `analysis.csv`: one row per snapshot (this file and the angular-momentum
 //!   series are rewritten at every snapshot, so a killed run keeps them);
 //! - `angular_momentum.csv`, `angular_momentum.png`: L/L0 at every step;
@@ -346,6 +346,10 @@ impl<'a> Analysis<'a> {
             log_y: false,
             series,
         };
+        let data = self.out.join(format!("shear_{index:04}.csv"));
+        let rows: Vec<Vec<f64>> = shear.points.iter().map(|&(x, v)| vec![x, v]).collect();
+        crate::csv::write(&data, &["distance_kpc", "velocity_km_s"], &rows)
+            .map_err(|e| format!("cannot write {}: {e}", data.display()))?;
         let path = self.out.join(format!("shear_{index:04}.png"));
         write_png(&path, &[panel], 1).map_err(|e| format!("{}: {e}", path.display()))
     }

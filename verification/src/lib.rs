@@ -1,5 +1,6 @@
 //! Verification problems, exact reference solutions and metrics for feather.
 
+pub mod compare;
 pub mod csv;
 pub mod exact;
 pub mod galaxy;
@@ -8,6 +9,7 @@ pub mod metric;
 pub mod plot;
 pub mod problem;
 pub mod problems;
+pub mod report;
 pub mod sweep;
 pub mod thesis;
 pub mod verify;

@@ -20,6 +20,8 @@ pub enum MetricKind {
     Accuracy,
     /// A number reported for reading, with no threshold.
     Info,
+    /// A cost (time per particle, say): smaller is better, no threshold.
+    Cost,
 }
 
 /// Cost of one run.
@@ -77,6 +79,11 @@ impl Metric {
     /// A number reported without a threshold.
     pub fn info(row: &Row<'_>, metric: &str, value: f64, reference: &str) -> Self {
         Self::new(row, metric, value, None, Goal::AtMost, reference)
+    }
+
+    /// A cost measured for its own sake (smaller is better), with no threshold.
+    pub fn cost(row: &Row<'_>, metric: &str, value: f64, reference: &str) -> Self {
+        Self { kind: MetricKind::Cost, ..Self::new(row, metric, value, None, Goal::AtMost, reference) }
     }
 
     fn new(row: &Row<'_>, metric: &str, value: f64, threshold: Option<f64>, goal: Goal, reference: &str) -> Self {

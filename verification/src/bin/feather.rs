@@ -3,9 +3,11 @@
 use clap::{Parser, Subcommand};
 use feather::run::{default_out_dir, run_scene, RunFailure, RunOptions};
 use feather::scene::{PotentialChoice, Scene, SchemeChoice, Steps};
+use feather_verify::compare::{compare, Tolerances};
 use feather_verify::galaxy::{run_galaxy, GalaxyError};
 use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
+use feather_verify::report::{write_report, ReportMetrics, ReportPlan, DEFAULT_SCENE};
 use feather_verify::sweep::{summarize, write_montage, Case, SweepFile};
 use feather_verify::thesis::{
     judge, markdown, random_disk_noise_floor, read_claims, read_result, read_summary, Studies,
@@ -13,9 +15,6 @@ use feather_verify::thesis::{
 use feather_verify::verify::VerifyOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-/// The scene `feather run` uses when given none.
-const DEFAULT_SCENE: &str = include_str!("../../../scenes/default.toml");
 
 #[derive(Parser)]
 #[command(name = "feather", version, about = "2D SPH and rpSPH for gas in spiral galaxies")]
@@ -72,6 +71,53 @@ enum Command {
         /// With individual steps: turn the Saitoh & Makino (2009) limiter off.
         #[arg(long)]
         no_limiter: bool,
+    },
+    /// Regenerate the reproducibility report: verification, galaxy scene, hot
+    /// loops, speed against error, final-state hashes and provenance, as
+    /// README.md, metrics.json, figures, CSVs and resolved scenes in one folder.
+    Report {
+        /// The quick suite and the built-in default scene (the default; under 10 minutes on 2 cores).
+        #[arg(long, conflicts_with = "full")]
+        quick: bool,
+        /// The higher verification resolutions and the standard galaxy at N = 50 000 (hours).
+        #[arg(long)]
+        full: bool,
+        /// Output folder (default: out/report-quick or out/report-full).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Schemes to run (comma-separated: sph, rpsph).
+        #[arg(long, value_delimiter = ',', default_value = "sph,rpsph")]
+        schemes: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Keep every run's snapshots and checkpoint (deleted by default once hashed).
+        #[arg(long)]
+        keep_snapshots: bool,
+    },
+    /// Compare two reports (metrics.json files or report folders) metric by
+    /// metric; exits with 1 if NEW regresses beyond the tolerances.
+    Compare {
+        /// The reference report.
+        base: PathBuf,
+        /// The report of the change.
+        new: PathBuf,
+        /// NAME=REL, where NAME is `accuracy` (default 0.05), `cost` (0.25),
+        /// `info` (0.05) or a metric name; repeatable.
+        #[arg(long)]
+        tolerance: Vec<String>,
+        /// Runs shorter than this (s) in BASE are not judged on cost.
+        #[arg(long, default_value_t = 1.0)]
+        cost_floor: f64,
+        /// Do not judge cost at all (compare reports from different machines).
+        #[arg(long)]
+        no_cost: bool,
+        /// Show only rows that are not judged the same.
+        #[arg(long)]
+        changed_only: bool,
+        /// Also write the tables to this Markdown file.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Run every case of a parameter sweep over a galaxy scene and tabulate the analysis.
     Sweep {
@@ -143,6 +189,12 @@ fn main() -> ExitCode {
             }
             let time_steps = TimeSteps { steps, limiter: !no_limiter };
             verify(if full { Mode::Full } else { Mode::Quick }, only, schemes, json, out, threads, time_steps)
+        }
+        Command::Report { quick: _, full, out, schemes, threads, keep_snapshots } => {
+            report(full, out, schemes, threads, keep_snapshots)
+        }
+        Command::Compare { base, new, tolerance, cost_floor, no_cost, changed_only, out } => {
+            compare_reports(&base, &new, &tolerance, cost_floor, no_cost, changed_only, out)
         }
         Command::Sweep { sweep, jobs, emit_jobs, case, summarize, out, threads } => {
             if let Err(code) = set_threads(threads) {
@@ -355,17 +407,10 @@ fn verify(
         eprintln!("error: --only: unknown problem `{unknown}`, expected one of {}", known.join(", "));
         return ExitCode::from(2);
     }
-    let mut parsed = Vec::new();
-    for s in &schemes {
-        match s.as_str() {
-            "sph" => parsed.push(SchemeChoice::Sph),
-            "rpsph" => parsed.push(SchemeChoice::Rpsph),
-            other => {
-                eprintln!("error: --schemes: unknown scheme `{other}`, expected `sph` or `rpsph`");
-                return ExitCode::from(2);
-            }
-        }
-    }
+    let parsed = match parse_schemes(&schemes) {
+        Ok(parsed) => parsed,
+        Err(code) => return code,
+    };
     let options = VerifyOptions { mode, only, schemes: parsed, out_dir: out, time_steps };
     let report = feather_verify::verify::verify(&options, &problems, |name| eprintln!("verifying {name} ..."));
     print!("{}", report.table());
@@ -420,5 +465,113 @@ fn run(scene_path: Option<PathBuf>, out: Option<PathBuf>, threads: Option<usize>
             eprintln!("error: {e}");
             ExitCode::from(1)
         }
+    }
+}
+
+/// `--schemes` as scheme choices; Err is the exit code.
+fn parse_schemes(schemes: &[String]) -> Result<Vec<SchemeChoice>, ExitCode> {
+    schemes
+        .iter()
+        .map(|s| match s.as_str() {
+            "sph" => Ok(SchemeChoice::Sph),
+            "rpsph" => Ok(SchemeChoice::Rpsph),
+            other => {
+                eprintln!("error: --schemes: unknown scheme `{other}`, expected `sph` or `rpsph`");
+                Err(ExitCode::from(2))
+            }
+        })
+        .collect()
+}
+
+/// `feather report`: exit 0 when written (misses are in the report), 1 when it could not be.
+fn report(
+    full: bool,
+    out: Option<PathBuf>,
+    schemes: Vec<String>,
+    threads: Option<usize>,
+    keep_snapshots: bool,
+) -> ExitCode {
+    let schemes = match parse_schemes(&schemes) {
+        Ok(schemes) => schemes,
+        Err(code) => return code,
+    };
+    if let Err(code) = set_threads(threads) {
+        return code;
+    }
+    let mut plan = if full {
+        match ReportPlan::full(schemes) {
+            Ok(plan) => plan,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        ReportPlan::quick(schemes)
+    };
+    plan.keep_snapshots = keep_snapshots;
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("out/report-{}", plan.name)));
+    let start = std::time::Instant::now();
+    match write_report(&plan, &out, |line| eprintln!("[{:>6.1} s] {line}", start.elapsed().as_secs_f64())) {
+        Ok(report) => {
+            let v = &report.metrics.verification;
+            let checked = v.results.iter().filter(|m| m.threshold.is_some()).count();
+            let passed = v.results.iter().filter(|m| m.threshold.is_some() && m.pass).count();
+            println!(
+                "Wrote the {} report to {} in {:.1} s: {passed} of {checked} verification thresholds passed, \
+                 {} problem(s) and {} galaxy run(s) did not run. Open {}.",
+                plan.name,
+                out.display(),
+                start.elapsed().as_secs_f64(),
+                v.failures.len(),
+                report.metrics.galaxy_failures.len(),
+                out.join("README.md").display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `feather compare`: exit 0 without regressions, 1 with, 2 on bad input.
+fn compare_reports(
+    base: &std::path::Path,
+    new: &std::path::Path,
+    tolerance: &[String],
+    cost_floor: f64,
+    no_cost: bool,
+    changed_only: bool,
+    out: Option<PathBuf>,
+) -> ExitCode {
+    let mut tolerances = Tolerances { cost_floor_s: cost_floor, judge_cost: !no_cost, ..Tolerances::default() };
+    for assignment in tolerance {
+        if let Err(e) = tolerances.set(assignment) {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    let (base, new) = match (ReportMetrics::read(base), ReportMetrics::read(new)) {
+        (Ok(b), Ok(n)) => (b, n),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let comparison = compare(&base, &new, &tolerances);
+    let text = comparison.markdown(changed_only);
+    print!("{text}");
+    if let Some(path) = out {
+        if let Err(e) = std::fs::write(&path, &text) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return ExitCode::from(2);
+        }
+    }
+    if comparison.regressions() == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
     }
 }

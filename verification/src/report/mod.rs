@@ -1,0 +1,393 @@
+//! `feather report`: regenerates every number and figure of a reproducibility
+//! report in one self-contained folder — the verification suite, the galaxy
+//! scene, the hot-loop timings, speed against error, final-state hashes and
+//! provenance — as `README.md`, `metrics.json`, figures, CSVs and resolved scenes.
+
+pub mod provenance;
+pub mod readme;
+pub mod state_hash;
+pub mod work_precision;
+
+use crate::galaxy::{run_galaxy, GalaxyResult, COMPARISON_MYR, MYR};
+use crate::metric::{Cost, Metric, Row};
+use crate::problem::{scheme_name, Mode, TimeSteps};
+use crate::problems::all;
+use crate::sweep::{summarize, write_montage, Overrides, SweepFile};
+use crate::verify::{verify, ProblemFailure, VerifyOptions, VerifyReport};
+use feather::scene::{InitialConditions, Scene, SchemeChoice};
+use provenance::Provenance;
+use serde::{Deserialize, Serialize};
+use state_hash::{hash_runs, StateHash};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The built-in default scene (a reduced standard galaxy), as `feather run` uses it.
+pub const DEFAULT_SCENE: &str = include_str!("../../../scenes/default.toml");
+
+/// The thesis's standard galaxy at its resolution, N = 50 000.
+pub const STANDARD_SCENE: &str = include_str!("../../../scenes/galaxy_standard.toml");
+
+/// The schema name of `metrics.json` (the `feather-verify/1` fields and more).
+pub const REPORT_SCHEMA: &str = "feather-report/1";
+
+/// What a report runs.
+#[derive(Debug, Clone)]
+pub struct ReportPlan {
+    /// "quick", "full", or a name of one's own.
+    pub name: String,
+    pub verify_mode: Mode,
+    /// Verification problems; empty means all.
+    pub problems: Vec<String>,
+    pub schemes: Vec<SchemeChoice>,
+    /// Galaxy scenes, each run once per scheme.
+    pub galaxy: Vec<Scene>,
+    /// Parameter studies over a galaxy scene.
+    pub sweeps: Vec<ReportSweep>,
+    /// Particles and calls of the hot-loop timings.
+    pub kernel_particles: usize,
+    pub kernel_repeats: usize,
+    /// Show the galaxy runs' progress bars.
+    pub progress: bool,
+    /// Keep the runs' snapshots and checkpoints (otherwise deleted once hashed).
+    pub keep_snapshots: bool,
+}
+
+/// A parameter study: every combination of the overrides on a base scene.
+#[derive(Debug, Clone)]
+pub struct ReportSweep {
+    pub name: String,
+    pub base: Scene,
+    pub overrides: Overrides,
+}
+
+impl ReportPlan {
+    /// The quick verification suite, the built-in default scene (N = 4000), a
+    /// temperature study of it at N = 2000 to the comparison time (25 000,
+    /// 50 000 and 75 000 K: the thesis's figs. 3.3–3.4 at low resolution) and the
+    /// hot loops at N = 1e5: under 10 minutes on 2 cores.
+    pub fn quick(schemes: Vec<SchemeChoice>) -> Self {
+        let scene = Scene::from_toml_str(DEFAULT_SCENE, "built-in default scene").expect("the default scene is valid");
+        let mut study = scene.clone();
+        if let InitialConditions::Disk(disk) = &mut study.initial_conditions {
+            disk.particles = 2000;
+        }
+        let interval = study.output.snapshot_interval.expect("the default scene has a snapshot interval");
+        study.time.end = (COMPARISON_MYR * MYR / interval).round() * interval;
+        let temperature = ReportSweep {
+            name: "temperature".to_string(),
+            base: study,
+            overrides: Overrides {
+                temperature: vec![25_000.0, 50_000.0, 75_000.0],
+                scheme: schemes.clone(),
+                ..Overrides::default()
+            },
+        };
+        Self {
+            name: "quick".to_string(),
+            verify_mode: Mode::Quick,
+            problems: Vec::new(),
+            schemes,
+            galaxy: vec![scene],
+            sweeps: vec![temperature],
+            kernel_particles: 100_000,
+            kernel_repeats: 11,
+            progress: true,
+            keep_snapshots: false,
+        }
+    }
+
+    /// The full verification resolutions, the standard galaxy at the thesis's
+    /// N = 50 000 to 180 Myr, the temperature and strength studies at N = 6000
+    /// (`sweeps/temperature_n6000.toml` and `sweeps/strength_n6000.toml`, read
+    /// from the working directory: the repository root), and the hot loops at N = 1e6.
+    pub fn full(schemes: Vec<SchemeChoice>) -> Result<Self, String> {
+        let scene =
+            Scene::from_toml_str(STANDARD_SCENE, "scenes/galaxy_standard.toml").expect("the standard scene is valid");
+        let mut sweeps = Vec::new();
+        for file in ["sweeps/temperature_n6000.toml", "sweeps/strength_n6000.toml"] {
+            let sweep = SweepFile::from_file(Path::new(file))?;
+            let base = Scene::from_file(&sweep.base).map_err(|e| e.to_string())?;
+            let overrides = Overrides { scheme: schemes.clone(), ..sweep.overrides };
+            sweeps.push(ReportSweep { name: sweep.name, base, overrides });
+        }
+        Ok(Self {
+            name: "full".to_string(),
+            verify_mode: Mode::Full,
+            galaxy: vec![scene],
+            sweeps,
+            kernel_particles: 1_000_000,
+            kernel_repeats: 5,
+            ..Self::quick(schemes)
+        })
+    }
+}
+
+/// `metrics.json`: the `feather-verify/1` document (its fields at the top level)
+/// with the galaxy and hot-loop numbers, the final-state hashes and provenance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReportMetrics {
+    #[serde(flatten)]
+    pub verification: VerifyReport,
+    /// [`REPORT_SCHEMA`]; absent in a plain `feather verify --json` file.
+    #[serde(default)]
+    pub report: String,
+    /// Per galaxy run: the analysis at the comparison time and the end, with its cost.
+    #[serde(default)]
+    pub galaxy: Vec<Metric>,
+    /// Hot-loop timings (cost metrics, ns per particle).
+    #[serde(default)]
+    pub benchmarks: Vec<Metric>,
+    #[serde(default)]
+    pub galaxy_failures: Vec<ProblemFailure>,
+    #[serde(default)]
+    pub state_hashes: Vec<StateHash>,
+    #[serde(default)]
+    pub provenance: Option<Provenance>,
+}
+
+impl ReportMetrics {
+    /// Reads a `metrics.json`, a report folder holding one, or a `feather verify --json` file.
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let file = if path.is_dir() { path.join("metrics.json") } else { path.to_path_buf() };
+        let text = std::fs::read_to_string(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+        let deserializer = &mut serde_json::Deserializer::from_str(&text);
+        serde_path_to_error::deserialize(deserializer)
+            .map_err(|e| format!("{}: not a feather metrics file: {e}", file.display()))
+    }
+}
+
+/// One galaxy run of a report.
+pub struct GalaxyRun {
+    /// Folder relative to the report folder.
+    pub folder: String,
+    pub scheme: String,
+    pub result: GalaxyResult,
+}
+
+/// One case of a parameter study.
+pub struct SweepCase {
+    pub name: String,
+    pub scheme: String,
+    /// None if the case did not run to its end.
+    pub result: Option<GalaxyResult>,
+}
+
+/// One parameter study of a report: its summary table and montage.
+pub struct SweepRun {
+    pub name: String,
+    /// Folder relative to the report folder.
+    pub folder: String,
+    pub cases: Vec<SweepCase>,
+    pub montage: bool,
+}
+
+/// Everything a report's README is written from.
+pub struct Report {
+    pub plan_name: String,
+    pub metrics: ReportMetrics,
+    pub galaxy_runs: Vec<GalaxyRun>,
+    pub sweeps: Vec<SweepRun>,
+    /// Work–precision figures and the problem each belongs to.
+    pub work_precision: Vec<(String, Option<String>)>,
+}
+
+/// Runs `plan` into `out` and writes the report; `progress` receives one line per stage.
+pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str)) -> Result<Report, String> {
+    let start = Instant::now();
+    let mut provenance = Provenance::now();
+    create(out)?;
+    progress(&format!("verification ({} mode) ...", plan.verify_mode.name()));
+    let options = VerifyOptions {
+        mode: plan.verify_mode,
+        only: plan.problems.clone(),
+        schemes: plan.schemes.clone(),
+        out_dir: out.join("verification"),
+        time_steps: TimeSteps::default(),
+    };
+    let verification = verify(&options, &all(), |name| progress(&format!("  {name}")));
+    write_json(&out.join("verification").join("verification.json"), &verification)?;
+
+    let mut galaxy_runs = Vec::new();
+    let mut galaxy_failures = Vec::new();
+    for scene in &plan.galaxy {
+        for &scheme in &plan.schemes {
+            let mut scene = scene.clone();
+            scene.hydro.scheme = scheme;
+            let folder = format!("galaxy/{}_{}", scene.name, scheme_name(scheme));
+            progress(&format!("galaxy scene `{}` with {} ...", scene.name, scheme_name(scheme)));
+            match run_galaxy(&scene, &out.join(&folder), plan.progress, false) {
+                Ok(result) => {
+                    remove_unshown_map_values(&out.join(&folder), &result)?;
+                    galaxy_runs.push(GalaxyRun { folder, scheme: scheme_name(scheme).to_string(), result })
+                }
+                Err(e) => galaxy_failures.push(ProblemFailure { problem: folder, error: e.to_string() }),
+            }
+        }
+    }
+
+    let mut sweeps = Vec::new();
+    for sweep in &plan.sweeps {
+        sweeps.push(run_sweep(sweep, out, &mut galaxy_failures, &mut progress)?);
+    }
+
+    progress(&format!("hot loops at N = {} ...", plan.kernel_particles));
+    let benchmarks = kernel_metrics(plan.kernel_particles, plan.kernel_repeats);
+
+    progress("speed against error, hashes, README ...");
+    let work_dir = out.join("work_precision");
+    create(&work_dir)?;
+    let mut work_precision = Vec::new();
+    for problem in work_precision::problems(&verification.results) {
+        let figure = work_precision::write_problem(&work_dir, &verification.results, &problem)?;
+        work_precision.push((problem, figure));
+    }
+    let state_hashes = hash_runs(out)?;
+    if !plan.keep_snapshots {
+        remove_states(out)?;
+    }
+    provenance.wall_s = start.elapsed().as_secs_f64();
+    let metrics = ReportMetrics {
+        verification,
+        report: REPORT_SCHEMA.to_string(),
+        galaxy: galaxy_runs
+            .iter()
+            .map(|r| (r.scheme.as_str(), &r.result))
+            .chain(
+                sweeps
+                    .iter()
+                    .flat_map(|s| s.cases.iter().filter_map(|c| c.result.as_ref().map(|r| (c.scheme.as_str(), r)))),
+            )
+            .flat_map(|(scheme, result)| galaxy_metrics(scheme, result))
+            .collect(),
+        benchmarks,
+        galaxy_failures,
+        state_hashes,
+        provenance: Some(provenance),
+    };
+    write_json(&out.join("metrics.json"), &metrics)?;
+    let report = Report { plan_name: plan.name.clone(), metrics, galaxy_runs, sweeps, work_precision };
+    let readme = readme::markdown(&report, out);
+    std::fs::write(out.join("README.md"), readme).map_err(|e| format!("cannot write README.md: {e}"))?;
+    Ok(report)
+}
+
+fn create(dir: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
+}
+
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| format!("cannot serialise {}: {e}", path.display()))?;
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The numbers of one galaxy run as information metrics (no threshold: the
+/// thesis comparison is `feather thesis`'s), with the run's cost.
+fn galaxy_metrics(scheme: &str, r: &GalaxyResult) -> Vec<Metric> {
+    let cost = Cost { wall_s: r.wall_seconds, steps: r.steps, particles: r.particles };
+    let row = Row { problem: &r.name, scheme, resolution: r.particles, cost };
+    let reference = "thesis section 3 (standard galaxy; `feather thesis` judges the trends)";
+    let mut metrics = vec![Metric::info(&row, "l_end_over_l0", r.l_end_over_l0, reference)];
+    for (label, s) in [("comparison", &r.comparison), ("end", &r.end)] {
+        for (name, value) in [
+            ("time_myr", s.time_myr),
+            ("interarm_statistic", s.interarm_variance),
+            ("arm_contrast", s.arm_contrast),
+            ("shear_slope", s.shear_slope),
+            ("spur_spacing_pc", s.spur_spacing_pc),
+            ("spur_pitch_deg", s.spur_pitch_deg),
+        ] {
+            metrics.push(Metric::info(&row, &format!("{name}[{label}]"), value, reference));
+        }
+    }
+    metrics.push(Metric::info(&row, "particle_updates", r.particle_updates_run as f64, "cost"));
+    metrics
+}
+
+/// Runs every case of `sweep` one after another into `<out>/sweeps/<name>/`
+/// (the base scene is written there as `base.toml`), then its summary and montage.
+fn run_sweep(
+    sweep: &ReportSweep,
+    out: &Path,
+    failures: &mut Vec<ProblemFailure>,
+    progress: &mut impl FnMut(&str),
+) -> Result<SweepRun, String> {
+    let folder = format!("sweeps/{}", sweep.name);
+    let dir = out.join(&folder);
+    create(&dir)?;
+    let base = dir.join("base.toml");
+    std::fs::write(&base, sweep.base.to_toml()).map_err(|e| format!("cannot write {}: {e}", base.display()))?;
+    let file = SweepFile { name: sweep.name.clone(), base, overrides: sweep.overrides.clone() };
+    let cases = file.cases()?;
+    let mut results = Vec::new();
+    for (k, case) in cases.iter().enumerate() {
+        progress(&format!("study `{}`, case {} of {}: {} ...", sweep.name, k + 1, cases.len(), case.name));
+        let result = match run_galaxy(&case.scene, &dir.join(&case.name), false, false) {
+            Ok(result) => {
+                remove_unshown_map_values(&dir.join(&case.name), &result)?;
+                Some(result)
+            }
+            Err(e) => {
+                failures.push(ProblemFailure { problem: format!("{folder}/{}", case.name), error: e.to_string() });
+                None
+            }
+        };
+        let scheme = scheme_name(case.scene.hydro.scheme).to_string();
+        results.push(SweepCase { name: case.name.clone(), scheme, result });
+    }
+    let (csv, markdown) = summarize(&dir, &cases)?;
+    let write = |name: &str, text: &str| {
+        std::fs::write(dir.join(name), text).map_err(|e| format!("cannot write {folder}/{name}: {e}"))
+    };
+    write("summary.csv", &csv)?;
+    write("summary.md", &markdown)?;
+    let montage = write_montage(&dir, &sweep.name, &cases)?;
+    Ok(SweepRun { name: sweep.name.clone(), folder, cases: results, montage })
+}
+
+/// The hot-loop timings as cost metrics.
+fn kernel_metrics(particles: usize, repeats: usize) -> Vec<Metric> {
+    feather_benchmarks::time_kernels(particles, repeats)
+        .iter()
+        .map(|t| {
+            let seconds = t.ns_per_particle * 1e-9 * t.particles as f64;
+            // `steps` counts the timed calls.
+            let cost = Cost { wall_s: seconds, steps: t.repeats as u64, particles: t.particles };
+            let row = Row { problem: "hot_loops", scheme: t.scheme, resolution: t.particles, cost };
+            let reference = format!(
+                "median of {} calls on the uniform periodic box of feather-benchmarks (criterion: benches/kernels.rs)",
+                t.repeats
+            );
+            Metric::cost(&row, &format!("{}_ns_per_particle", t.kernel), t.ns_per_particle, &reference)
+        })
+        .collect()
+}
+
+/// Deletes the map values (`map_NNNN.npz`, 1 MB each) of the snapshots the
+/// README does not show; those of the comparison time and the end stay.
+fn remove_unshown_map_values(folder: &Path, result: &GalaxyResult) -> Result<(), String> {
+    for index in (0..result.snapshots).filter(|&k| k != result.comparison.index && k != result.end.index) {
+        let path = folder.join(format!("map_{index:04}.npz"));
+        if path.exists() {
+            std::fs::remove_file(&path).map_err(|e| format!("cannot remove {}: {e}", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Deletes every snapshot and checkpoint under `dir` (they are hashed first; a
+/// rerun regenerates them bit for bit).
+fn remove_states(dir: &Path) -> Result<(), String> {
+    let entries = std::fs::read_dir(dir).map_err(|e| format!("cannot list {}: {e}", dir.display()))?;
+    for entry in entries {
+        let path: PathBuf = entry.map_err(|e| e.to_string())?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        if path.is_dir() {
+            remove_states(&path)?;
+        } else if (name.starts_with("snapshot_") || name == "checkpoint.npz" || name == "last_good.npz")
+            && name.ends_with(".npz")
+        {
+            std::fs::remove_file(&path).map_err(|e| format!("cannot remove {}: {e}", path.display()))?;
+        }
+    }
+    Ok(())
+}
