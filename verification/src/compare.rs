@@ -14,9 +14,10 @@ pub struct Tolerances {
     /// code; the default, 5 %, is a policy that lets a change trade a little
     /// accuracy in one metric without failing, and is meant to be set per study.
     pub accuracy: f64,
-    /// Wall time of a run and hot-loop timings. Default 25 %: timings of one run
-    /// on a shared 2-core machine move by tens of per cent; use criterion
-    /// (`scripts/bench.sh compare`) for finer speed claims.
+    /// Wall time of a run and hot-loop timings. Default 25 %: two quick reports
+    /// of the same code (commit df4f6a7) on the project's idle 2-core machine
+    /// differed by up to 15 % in the wall time of runs of 1 s or more; use
+    /// criterion (`scripts/bench.sh compare`) for finer speed claims.
     pub cost: f64,
     /// Information metrics (no direction is better): a move beyond this is
     /// marked as a change, never as a regression. Default 5 %.
@@ -203,8 +204,11 @@ fn judge_accuracy(base: &Metric, new: &Metric, tolerance: f64) -> Verdict {
     if !base.pass && new.pass {
         return Verdict::NowPasses;
     }
-    if new.value.is_nan() && !base.value.is_nan() {
-        return Verdict::Worse { tolerance };
+    match (base.value.is_nan(), new.value.is_nan()) {
+        (true, true) => return Verdict::Same,
+        (true, false) => return Verdict::Better,
+        (false, true) => return Verdict::Worse { tolerance },
+        (false, false) => {}
     }
     let worse = match base.goal {
         Goal::AtMost => new.value - base.value,
@@ -377,6 +381,9 @@ mod tests {
         assert_eq!(judge_accuracy(&error(1.0e-2, 2e-2), &error(0.5e-2, 2e-2), t), Verdict::Better);
         assert_eq!(judge_accuracy(&error(1.5e-2, 2e-2), &error(2.5e-2, 2e-2), t), Verdict::NowFails);
         assert_eq!(judge_accuracy(&error(2.5e-2, 2e-2), &error(1.5e-2, 2e-2), t), Verdict::NowPasses);
+        // A quantity that could not be measured in either is the same; one that now can is better.
+        assert_eq!(judge_accuracy(&error(f64::NAN, 2e-2), &error(f64::NAN, 2e-2), t), Verdict::Same);
+        assert_eq!(judge_accuracy(&error(f64::NAN, 2e-2), &error(3e-2, 2e-2), t), Verdict::Better);
         // Round-off far inside the threshold is not judged by its digits.
         assert_eq!(judge_accuracy(&error(3e-29, 1e-20), &error(9e-29, 1e-20), t), Verdict::Same);
     }

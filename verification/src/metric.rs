@@ -50,6 +50,8 @@ pub struct Metric {
     /// The problem's resolution parameter (particles per unit length, or across).
     pub resolution: usize,
     pub metric: String,
+    /// NaN (a quantity that could not be measured) is written as JSON `null`.
+    #[serde(deserialize_with = "nan_from_null")]
     pub value: f64,
     /// None for information-only metrics.
     pub threshold: Option<f64>,
@@ -111,6 +113,11 @@ impl Metric {
     }
 }
 
+/// Reads JSON `null` as NaN: JSON has no NaN, and serde_json writes it as `null`.
+fn nan_from_null<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::NAN))
+}
+
 /// What the metrics of one run share: problem, scheme, resolution and cost.
 #[derive(Debug, Clone, Copy)]
 pub struct Row<'a> {
@@ -118,4 +125,18 @@ pub struct Row<'a> {
     pub scheme: &'a str,
     pub resolution: usize,
     pub cost: Cost,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nan_value_survives_json() {
+        let row = Row { problem: "p", scheme: "sph", resolution: 1, cost: Cost::default() };
+        let text = serde_json::to_string(&Metric::info(&row, "m", f64::NAN, "r")).unwrap();
+        assert!(text.contains(r#""value":null"#), "{text}");
+        let back: Metric = serde_json::from_str(&text).unwrap();
+        assert!(back.value.is_nan());
+    }
 }
