@@ -93,6 +93,8 @@ pub enum Verdict {
     Missing,
     /// Cost of a run too short to judge.
     BelowFloor,
+    /// Cost, with cost judging turned off (`--no-cost`).
+    NotJudged,
 }
 
 impl Verdict {
@@ -111,6 +113,7 @@ impl Verdict {
             Verdict::Added => "new".to_string(),
             Verdict::Missing => "**REGRESSION** (missing in NEW)".to_string(),
             Verdict::BelowFloor => "not judged (short run)".to_string(),
+            Verdict::NotJudged => "not judged".to_string(),
         }
     }
 }
@@ -152,7 +155,8 @@ impl Comparison {
         self.rows.iter().filter(|r| r.verdict.is_regression()).count()
     }
 
-    /// The tables, accuracy, cost and information apart; `changed_only` leaves out rows judged the same.
+    /// The tables, accuracy, cost and information apart; `changed_only` leaves
+    /// out rows judged the same and costs not judged.
     pub fn markdown(&self, changed_only: bool) -> String {
         let mut out =
             format!("# feather compare\n\nBASE `{}` against NEW `{}`.\n\n", self.base_commit, self.new_commit);
@@ -166,7 +170,8 @@ impl Comparison {
             let _ = writeln!(out, "## {title}: {} rows, {regressions} regression(s)\n", rows.len());
             out.push_str("| problem | scheme | resolution | metric | BASE | NEW | change | verdict |\n");
             out.push_str("| --- | --- | ---: | --- | ---: | ---: | ---: | --- |\n");
-            for r in rows.iter().filter(|r| !changed_only || r.verdict != Verdict::Same) {
+            let shown = |r: &&&CompareRow| !changed_only || !matches!(r.verdict, Verdict::Same | Verdict::NotJudged);
+            for r in rows.iter().filter(shown) {
                 let value = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4e}"));
                 let change = r.relative_change().map_or("-".to_string(), |c| format!("{:+.1} %", 100.0 * c));
                 let _ = writeln!(
@@ -287,7 +292,7 @@ pub fn compare(base: &ReportMetrics, new: &ReportMetrics, tolerances: &Tolerance
                 MetricKind::Cost if tolerances.judge_cost => {
                     judge_cost(b.value, n.value, tolerances.for_metric(&b.metric, tolerances.cost))
                 }
-                MetricKind::Cost => Verdict::Same,
+                MetricKind::Cost => Verdict::NotJudged,
                 MetricKind::Info => {
                     let t = tolerances.for_metric(&b.metric, tolerances.info);
                     let same = n.value == b.value
@@ -311,7 +316,7 @@ pub fn compare(base: &ReportMetrics, new: &ReportMetrics, tolerances: &Tolerance
         let n = new_costs.iter().find(|(k, _)| (&k.0, &k.1, k.2) == (problem, scheme, *resolution)).map(|(_, w)| *w);
         let verdict = match n {
             None => Verdict::Missing,
-            Some(_) if !tolerances.judge_cost => Verdict::Same,
+            Some(_) if !tolerances.judge_cost => Verdict::NotJudged,
             Some(_) if *b < tolerances.cost_floor_s => Verdict::BelowFloor,
             Some(n) => judge_cost(*b, n, tolerances.cost),
         };
