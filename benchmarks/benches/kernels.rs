@@ -80,15 +80,36 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "force", n);
             let velocity = sim.particles.velocity.clone();
+            let mut pair_particles = Vec::new();
             let (sph, rpsph) = (box_model(StandardSph), box_model(RelativePressureSph));
             group.bench_function(BenchmarkId::new("sph_monaghan", n), |b| {
                 b.iter(|| {
-                    compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &sph, 0.0, Active::All)
+                    compute_forces(
+                        &mut particles,
+                        &velocity,
+                        &[],
+                        &mut pair_particles,
+                        sim.lists(),
+                        &sim.domain,
+                        &sph,
+                        0.0,
+                        Active::All,
+                    )
                 })
             });
             group.bench_function(BenchmarkId::new("rpsph_monaghan", n), |b| {
                 b.iter(|| {
-                    compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &rpsph, 0.0, Active::All)
+                    compute_forces(
+                        &mut particles,
+                        &velocity,
+                        &[],
+                        &mut pair_particles,
+                        sim.lists(),
+                        &sim.domain,
+                        &rpsph,
+                        0.0,
+                        Active::All,
+                    )
                 })
             });
         }

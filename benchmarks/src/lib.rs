@@ -110,6 +110,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
     let (mut grid, mut lists) = (NeighbourGrid::default(), NeighbourLists::default());
     let mut particles = sim.particles.clone();
     let velocity = sim.particles.velocity.clone();
+    let mut pair_particles = Vec::new();
     let (sph, rpsph) = (box_model(StandardSph), box_model(RelativePressureSph));
     let mut timings = vec![
         timing("neighbour_search", "-", &mut || {
@@ -117,10 +118,30 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
         }),
         timing("density", "-", &mut || compute_density(&mut particles, sim.lists(), CubicSpline2D, Active::All)),
         timing("force", "sph", &mut || {
-            compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &sph, 0.0, Active::All)
+            compute_forces(
+                &mut particles,
+                &velocity,
+                &[],
+                &mut pair_particles,
+                sim.lists(),
+                &sim.domain,
+                &sph,
+                0.0,
+                Active::All,
+            )
         }),
         timing("force", "rpsph", &mut || {
-            compute_forces(&mut particles, &velocity, &[], sim.lists(), &sim.domain, &rpsph, 0.0, Active::All)
+            compute_forces(
+                &mut particles,
+                &velocity,
+                &[],
+                &mut pair_particles,
+                sim.lists(),
+                &sim.domain,
+                &rpsph,
+                0.0,
+                Active::All,
+            )
         }),
     ];
     let dt = sim.time_step().dt;

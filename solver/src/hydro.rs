@@ -78,11 +78,16 @@ pub struct ForceModel<K, S, V, E, P> {
 /// The pair terms are evaluated in blocks of gathered neighbours
 /// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, and the
 /// kernel and the viscosity are branch-free, so the pair loop vectorises.
+/// `pair_particles` is the buffer of the packed fields; for some active
+/// particles only theirs and their neighbours' are written (the others are left
+/// as they were and not read), so a substep with few active particles costs
+/// little more than their pairs.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
     viscosity_velocity: &[Vector2<f64>],
     shear_switch: &[f64],
+    pair_particles: &mut Vec<PairParticle>,
     lists: &NeighbourLists,
     domain: &Domain,
     model: &ForceModel<K, S, V, E, P>,
@@ -100,27 +105,46 @@ pub fn compute_forces<K, S, V, E, P>(
     } = particles;
     let (position, mass, h, density, pressure, sound_speed) =
         (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed);
-    let pair_particles: Vec<PairParticle> = (0..position.len())
-        .into_par_iter()
-        .map(|i| PairParticle {
-            position: position[i],
-            velocity: viscosity_velocity[i],
-            mass: mass[i],
-            h: h[i],
-            inv_h: 1.0 / h[i],
-            sound_speed: sound_speed[i],
-            density: density[i],
-            pressure: pressure[i],
-            inv_rho2: 1.0 / (density[i] * density[i]),
-            switch: if V::SHEAR_SWITCH { shear_switch[i] } else { 0.0 },
-        })
-        .collect();
+    let pack = |i: usize| PairParticle {
+        position: position[i],
+        velocity: viscosity_velocity[i],
+        mass: mass[i],
+        h: h[i],
+        inv_h: 1.0 / h[i],
+        sound_speed: sound_speed[i],
+        density: density[i],
+        pressure: pressure[i],
+        inv_rho2: 1.0 / (density[i] * density[i]),
+        switch: if V::SHEAR_SWITCH { shear_switch[i] } else { 0.0 },
+    };
+    let n = position.len();
+    match active {
+        Active::All => {
+            pair_particles.clear();
+            pair_particles.par_extend((0..n).into_par_iter().map(pack));
+        }
+        Active::Only(indices) => {
+            pair_particles.resize(n, PairParticle::default());
+            let mut needed = vec![false; n];
+            for &i in indices {
+                for j in lists.all(i) {
+                    needed[j] = true;
+                }
+            }
+            let read: Vec<usize> = needed.par_iter().enumerate().filter(|(_, &r)| r).map(|(j, _)| j).collect();
+            let packed: Vec<PairParticle> = read.par_iter().map(|&j| pack(j)).collect();
+            for (&j, p) in read.iter().zip(packed) {
+                pair_particles[j] = p;
+            }
+        }
+    }
+    let pair_particles = &*pair_particles;
     let pair_model = PairModel { kernel: model.kernel, scheme: model.scheme, viscosity: model.viscosity };
     let pair_sums = |block: &mut Box<NeighbourBlock>, i: usize| {
         let centre = pair_particles[i];
         let mut sums = PairSums::default();
         for neighbours in [lists.own(i), lists.extra(i)] {
-            block.accumulate::<K, S, V, E>(&centre, neighbours, &pair_particles, domain, &pair_model, &mut sums);
+            block.accumulate::<K, S, V, E>(&centre, neighbours, pair_particles, domain, &pair_model, &mut sums);
         }
         (sums.acceleration + model.potential.acceleration(&position[i], time), sums.energy_rate, sums.max_mu)
     };

@@ -44,9 +44,13 @@ struct Axis {
 }
 
 impl Axis {
+    /// floor((x - origin) / width), from the truncation (the same integer as
+    /// `f64::floor`, which without SSE4.1 is a library call).
     #[inline]
     fn raw_cell(&self, x: f64) -> i64 {
-        ((x - self.origin) / self.width).floor() as i64
+        let q = (x - self.origin) / self.width;
+        let truncated = q as i64;
+        truncated.saturating_sub(i64::from((truncated as f64) > q))
     }
 
     /// The cell of a particle. Periodic positions lie in [min, max) (the domain
@@ -580,5 +584,18 @@ impl NeighbourLists {
     /// Total number of stored (i, j) entries.
     pub fn total_pairs(&self) -> usize {
         self.chunks.iter().map(|chunk| chunk.own.len()).sum::<usize>() + self.extra.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn raw_cell_is_the_floor() {
+        let axis = Axis { origin: -1.5, width: 0.25, cells: 12, periodic: false };
+        for x in [-1e30, -3.0, -1.5 - 1e-17, -1.5, -1.25, -0.1, 0.0, 0.3, 1.5, 7.0, 1e30, f64::NAN] {
+            assert_eq!(axis.raw_cell(x), ((x + 1.5) / 0.25).floor() as i64, "{x}");
+        }
     }
 }

@@ -21,6 +21,7 @@ use crate::io::output::Checkpoint;
 use crate::kernel::Kernel;
 use crate::neighbour_levels::NeighbourLevels;
 use crate::neighbours::{NeighbourGrid, NeighbourLists};
+use crate::pair_block::PairParticle;
 use crate::particles::{Particles, PermuteScratch};
 use crate::potential::ExternalPotential;
 use crate::scheme::balsara::compute_shear_switch;
@@ -124,6 +125,8 @@ pub struct Simulation<K, S, V, E, P> {
     /// Balsara switch f_i, in the particles' current order (viscosities with the switch only).
     shear_switch: Vec<f64>,
     predicted_energy: Vec<f64>,
+    /// The force loop's packed particle fields (`crate::hydro::compute_forces`).
+    pair_particles: Vec<PairParticle>,
     /// The particles' steps within the current block (individual time steps only).
     timeline: Option<block::Timeline>,
 }
@@ -236,6 +239,7 @@ where
             predicted_velocity: Vec::new(),
             shear_switch: Vec::new(),
             predicted_energy: Vec::new(),
+            pair_particles: Vec::new(),
             timeline: None,
         };
         for p in sim.particles.position.iter_mut() {
@@ -441,6 +445,7 @@ where
             &mut self.particles,
             &self.predicted_velocity,
             &self.shear_switch,
+            &mut self.pair_particles,
             &self.lists,
             &self.domain,
             &self.model,
