@@ -238,7 +238,7 @@ pub struct Observation<'a> {
 }
 
 /// Something that looks at a run as it goes (a verification problem's probe).
-pub type Observer<'a> = &'a mut dyn FnMut(&Observation<'_>);
+pub type Observer<'a> = &'a mut (dyn FnMut(&Observation<'_>) + Send);
 
 /// Runs a validated scene to its end time.
 pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunSummary, RunFailure> {
@@ -252,16 +252,21 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunSummary, RunF
 /// scene may differ from the interrupted one only in its end time, which may be
 /// later. The observer is first shown the snapshots already written (read back
 /// from their files; between them it misses the intermediate steps).
+///
+/// The run itself goes on a thread of the current rayon pool (at once if the
+/// caller is on one), so that each of its parallel loops starts there instead
+/// of waking a worker from outside and waiting for it: a substep of individual
+/// time steps has dozens of short loops.
 pub fn run_scene_observed(
     scene: &Scene,
     options: &RunOptions,
     observer: Observer<'_>,
 ) -> Result<RunSummary, RunFailure> {
     let KernelChoice::CubicSpline = scene.hydro.kernel;
-    match scene.hydro.scheme {
+    rayon::scope(|_| match scene.hydro.scheme {
         SchemeChoice::Sph => with_scheme(scene, options, observer, CubicSpline2D, StandardSph),
         SchemeChoice::Rpsph => with_scheme(scene, options, observer, CubicSpline2D, RelativePressureSph),
-    }
+    })
 }
 
 fn with_scheme<K: Kernel, S: Scheme>(

@@ -177,21 +177,33 @@ where
         } else {
             active.iter().zip(&wanted).map(|(&i, &w)| next_bin(w, t.bin[i], tick, None)).collect()
         };
-        let lists = &self.lists;
+        // The neighbours to wake (still on their steps, so not active) and the
+        // tick each must wake at, found in parallel and applied in any order (the
+        // earliest wins).
+        let wake: Vec<(usize, u64)> = if limiter {
+            let lists = &self.lists;
+            active
+                .par_iter()
+                .zip(&bins)
+                .filter(|&(_, &b)| b > LIMITER_BINS)
+                .flat_map_iter(|(&i, &b)| {
+                    lists
+                        .all(i)
+                        .filter(move |&j| !t.is_active(j) && b > t.bin[j] + LIMITER_BINS)
+                        .map(move |j| (j, tick + length(b)))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let t = self.timeline.as_mut().expect("inside a block");
         for (&i, &b) in active.iter().zip(&bins) {
             t.bin[i] = b;
             t.start[i] = tick;
             t.end[i] = tick + length(b);
         }
-        if limiter {
-            for (&i, &b) in active.iter().zip(&bins) {
-                for j in lists.all(i) {
-                    if t.start[j] < tick && b > t.bin[j] + LIMITER_BINS {
-                        t.end[j] = t.end[j].min(tick + length(b));
-                    }
-                }
-            }
+        for (j, end) in wake {
+            t.end[j] = t.end[j].min(end);
         }
         self.kick_to(active, |t, i| 2 * t.start[i] + length(t.bin[i]));
         Ok(())
