@@ -22,7 +22,7 @@
 //! block is, bit for bit, the global step.
 
 use super::{RunError, Simulation, TimeStep};
-use crate::active::{evaluate, Active};
+use crate::active::Active;
 use crate::eos::EquationOfState;
 use crate::kernel::Kernel;
 use crate::potential::ExternalPotential;
@@ -119,7 +119,7 @@ where
         let n = self.particles.len();
         let all: Vec<usize> = (0..n).collect();
         let wanted = self.wanted_bins(base, &all)?;
-        let bin = if limiter { self.limited_bins(&wanted, &all, &wanted) } else { wanted };
+        let bin = if limiter { self.limited_bins(&wanted, &all, &wanted).0 } else { wanted };
         let end = bin.iter().map(|&b| length(b)).collect();
         self.timeline = Some(Timeline { base, tick: 0, bin, start: vec![0; n], end, kicked: vec![0; n] });
         self.kick_to(&all, |t, i| 2 * t.start[i] + length(t.bin[i]));
@@ -172,29 +172,10 @@ where
         let (base, tick) = (t.base, t.tick);
         let wanted = self.wanted_bins(base, active)?;
         let t = self.timeline.as_ref().expect("inside a block");
-        let bins = if limiter {
+        let (bins, wake) = if limiter {
             self.limited_bins(&wanted, active, &t.bin)
         } else {
-            active.iter().zip(&wanted).map(|(&i, &w)| next_bin(w, t.bin[i], tick, None)).collect()
-        };
-        // The neighbours to wake (still on their steps, so not active) and the
-        // tick each must wake at, found in parallel and applied in any order (the
-        // earliest wins).
-        let wake: Vec<(usize, u64)> = if limiter {
-            let lists = &self.lists;
-            active
-                .par_iter()
-                .zip(&bins)
-                .filter(|&(_, &b)| b > LIMITER_BINS)
-                .flat_map_iter(|(&i, &b)| {
-                    lists
-                        .all(i)
-                        .filter(move |&j| !t.is_active(j) && b > t.bin[j] + LIMITER_BINS)
-                        .map(move |j| (j, tick + length(b)))
-                })
-                .collect()
-        } else {
-            Vec::new()
+            (active.iter().zip(&wanted).map(|(&i, &w)| next_bin(w, t.bin[i], tick, None)).collect(), Vec::new())
         };
         let t = self.timeline.as_mut().expect("inside a block");
         for (&i, &b) in active.iter().zip(&bins) {
@@ -202,6 +183,7 @@ where
             t.start[i] = tick;
             t.end[i] = tick + length(b);
         }
+        // Applied in any order: the earliest wake-up wins.
         for (j, end) in wake {
             t.end[j] = t.end[j].min(end);
         }
@@ -236,27 +218,55 @@ where
     /// The limiter's bins for the `particles` (at the current tick, or the
     /// block's start): each wants `wanted`, and is held within [`LIMITER_BINS`]
     /// of its neighbours' bins: `wanted` for those among `particles`, `bin`
-    /// for the rest (whose steps continue).
-    fn limited_bins(&self, wanted: &[u8], particles: &[usize], bin: &[u8]) -> Vec<u8> {
-        let tick = self.timeline.as_ref().map_or(0, |t| t.tick);
+    /// for the rest (whose steps continue). Also the neighbours still on their
+    /// steps that must be woken, each with the tick to wake at: those whose
+    /// bins lie more than [`LIMITER_BINS`] above the new bin of one of the
+    /// `particles` (none at the block's start, when every particle starts a step).
+    fn limited_bins(&self, wanted: &[u8], particles: &[usize], bin: &[u8]) -> (Vec<u8>, Vec<(usize, u64)>) {
+        let timeline = self.timeline.as_ref();
+        let tick = timeline.map_or(0, |t| t.tick);
         let mut wanted_by_index = vec![None; self.particles.len()];
         for (&i, &w) in particles.iter().zip(wanted) {
             wanted_by_index[i] = Some(w);
         }
         let lists = &self.lists;
-        let mut bins = vec![0; particles.len()];
-        evaluate(
-            Active::All,
-            particles.len(),
-            |k| {
-                let i = particles[k];
-                let shortest = lists.all(i).map(|j| wanted_by_index[j].unwrap_or(bin[j])).max();
-                let last = self.timeline.as_ref().map_or(wanted[k], |t| t.bin[i]);
-                next_bin(wanted[k], last, tick, shortest)
-            },
-            |k, b| bins[k] = b,
-        );
-        bins
+        let choices: Vec<(u8, Vec<(usize, u64)>)> = particles
+            .par_iter()
+            .zip(wanted)
+            .map(|(&i, &w)| {
+                let (mut shortest, mut longest_continuing) = (None, u8::MAX);
+                for j in lists.all(i) {
+                    let b = match wanted_by_index[j] {
+                        Some(wanted_j) => wanted_j,
+                        None => {
+                            longest_continuing = longest_continuing.min(bin[j]);
+                            bin[j]
+                        }
+                    };
+                    shortest = shortest.max(Some(b));
+                }
+                let last = timeline.map_or(w, |t| t.bin[i]);
+                let b = next_bin(w, last, tick, shortest);
+                let wake = if longest_continuing != u8::MAX && b > longest_continuing + LIMITER_BINS {
+                    let at = tick + length(b);
+                    lists
+                        .all(i)
+                        .filter(|&j| wanted_by_index[j].is_none() && b > bin[j] + LIMITER_BINS)
+                        .map(|j| (j, at))
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                (b, wake)
+            })
+            .collect();
+        let mut bins = Vec::with_capacity(choices.len());
+        let mut wake = Vec::new();
+        for (b, woken) in choices {
+            bins.push(b);
+            wake.extend(woken);
+        }
+        (bins, wake)
     }
 
     /// Kicks the velocity and internal energy of each of the `particles` from
