@@ -78,10 +78,10 @@ pub struct ForceModel<K, S, V, E, P> {
 /// The pair terms are evaluated in blocks of gathered neighbours
 /// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, and the
 /// kernel and the viscosity are branch-free, so the pair loop vectorises.
-/// `pair_particles` is the buffer of the packed fields; for some active
-/// particles only theirs and their neighbours' are written (the others are left
-/// as they were and not read), so a substep with few active particles costs
-/// little more than their pairs.
+/// `pair_particles` is the buffer of the packed fields; for fewer than a
+/// quarter of the particles active, only theirs and their neighbours' are
+/// written (the others are left as they were and not read), so a substep with
+/// few active particles costs little more than their pairs.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
@@ -119,11 +119,7 @@ pub fn compute_forces<K, S, V, E, P>(
     };
     let n = position.len();
     match active {
-        Active::All => {
-            pair_particles.clear();
-            pair_particles.par_extend((0..n).into_par_iter().map(pack));
-        }
-        Active::Only(indices) => {
+        Active::Only(indices) if 4 * indices.len() < n => {
             pair_particles.resize(n, PairParticle::default());
             let mut needed = vec![false; n];
             for &i in indices {
@@ -136,6 +132,10 @@ pub fn compute_forces<K, S, V, E, P>(
             for (&j, p) in read.iter().zip(packed) {
                 pair_particles[j] = p;
             }
+        }
+        _ => {
+            pair_particles.clear();
+            pair_particles.par_extend((0..n).into_par_iter().map(pack));
         }
     }
     let pair_particles = &*pair_particles;
