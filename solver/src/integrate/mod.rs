@@ -555,7 +555,7 @@ where
 
     fn check_in_domain(&self) -> Result<(), RunError> {
         let p = &self.particles;
-        match (0..p.len()).into_par_iter().find_first(|&i| !self.domain.contains(&p.position[i])) {
+        match first_failing(p.len(), |i| self.domain.contains(&p.position[i])) {
             Some(i) => {
                 Err(RunError::LostFromDomain { id: p.id[i], x: p.position[i].x, y: p.position[i].y, time: self.time })
             }
@@ -566,24 +566,42 @@ where
     /// The first non-finite field of the first offending particle, if any.
     fn check_finite(&self) -> Result<(), RunError> {
         let p = &self.particles;
-        let bad = (0..p.len()).into_par_iter().find_map_first(|i| {
-            let vector_ok = |v: &Vector2<f64>| v.x.is_finite() && v.y.is_finite();
-            let fields: [(&'static str, bool); 7] = [
+        let vector_ok = |v: &Vector2<f64>| v.x.is_finite() & v.y.is_finite();
+        let fields = |i: usize| -> [(&'static str, bool); 7] {
+            [
                 ("position", vector_ok(&p.position[i])),
                 ("velocity", vector_ok(&p.velocity[i])),
                 ("acceleration", vector_ok(&p.acceleration[i])),
-                ("smoothing length", p.h[i].is_finite() && (p.h[i] > 0.0 || !self.hydro)),
+                ("smoothing length", p.h[i].is_finite() & (p.h[i] > 0.0 || !self.hydro)),
                 ("density", p.density[i].is_finite()),
                 ("pressure", p.pressure[i].is_finite()),
                 ("internal energy", p.internal_energy[i].is_finite()),
-            ];
-            fields.iter().find(|(_, ok)| !ok).map(|&(field, _)| (i, field))
-        });
-        match bad {
-            Some((i, field)) => Err(RunError::NonFinite { id: p.id[i], field, time: self.time }),
+            ]
+        };
+        match first_failing(p.len(), |i| fields(i).iter().fold(true, |all, &(_, ok)| all & ok)) {
+            Some(i) => {
+                let field = fields(i).iter().find(|(_, ok)| !ok).map_or("", |&(field, _)| field);
+                Err(RunError::NonFinite { id: p.id[i], field, time: self.time })
+            }
             None => Ok(()),
         }
     }
+}
+
+/// The first of the indices 0..n for which `ok` is false. Chunks are tested
+/// in parallel, each with a fold that does not stop early (a loop without
+/// branches, as cheap as a pass over the fields), and only a failing chunk is
+/// searched particle by particle.
+fn first_failing(n: usize, ok: impl Fn(usize) -> bool + Sync) -> Option<usize> {
+    const CHECK_CHUNK: usize = 4096;
+    (0..n.div_ceil(CHECK_CHUNK)).into_par_iter().find_map_first(|c| {
+        let chunk = c * CHECK_CHUNK..((c + 1) * CHECK_CHUNK).min(n);
+        if chunk.clone().fold(true, |all, i| all & ok(i)) {
+            None
+        } else {
+            chunk.into_iter().find(|&i| !ok(i))
+        }
+    })
 }
 
 /// New smoothing lengths for the `outside` particles that bring their neighbour
