@@ -30,33 +30,33 @@ struct SortedSet {
     members: Vec<u32>,
     /// Positions in sorted order.
     positions: Vec<Vector2<f64>>,
+    /// Supports S h_j in sorted order.
+    supports: Vec<f64>,
     /// The widest support S h_j of a member.
     reach: f64,
 }
 
 impl SortedSet {
     /// Grids the particles `members` (their positions and smoothing lengths in
-    /// `positions` and `h` are those of the members, in the same order).
-    /// The cells are sized for searches out to `reach`, or by default to the
-    /// members' median support.
+    /// `positions` and `h` are those of the members, in the same order), in
+    /// cells sized for searches out to `cell_reach`.
     fn build(
         &mut self,
         members: &[u32],
         positions: &[Vector2<f64>],
         h: &[f64],
-        reach: Option<f64>,
+        cell_reach: f64,
         support: f64,
         domain: &Domain,
     ) {
-        let order = match reach {
-            Some(reach) => self.grid.build_for_reach(positions, reach, domain),
-            None => self.grid.build(positions, h, support, domain),
-        };
+        let order = self.grid.build_for_reach(positions, cell_reach, domain);
         self.positions.clear();
         self.positions.extend(order.iter().map(|&s| positions[s as usize]));
         self.members.clear();
         self.members.extend(order.iter().map(|&s| members[s as usize]));
-        self.reach = support * h.iter().copied().fold(0.0, f64::max);
+        self.supports.clear();
+        self.supports.extend(order.iter().map(|&s| support * h[s as usize]));
+        self.reach = self.supports.iter().copied().fold(0.0, f64::max);
     }
 }
 
@@ -65,7 +65,6 @@ impl SortedSet {
 pub struct NeighbourLevels {
     all: SortedSet,
     levels: Vec<SortedSet>,
-    support: f64,
     identity: Vec<u32>,
     level_of: Vec<u8>,
     /// The particles grouped by level, `first[k]` the start of level k.
@@ -95,18 +94,16 @@ impl NeighbourLevels {
         support: f64,
         domain: &Domain,
     ) {
-        self.support = support;
         if self.identity.len() != h.len() {
             self.identity = (0..h.len() as u32).collect();
         }
         let reach = support * median(searching.iter().map(|&i| h[i]), &mut self.member_h);
-        self.all.build(&self.identity, positions, h, Some(reach), support, domain);
+        self.all.build(&self.identity, positions, h, reach, support, domain);
     }
 
     /// The second part of [`Self::build`]: the levels of smoothing length, for
     /// the positions of the last [`Self::build_all`] and the smoothing lengths `h`.
     pub fn build_levels(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) {
-        self.support = support;
         let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
         self.level_of.clear();
         self.level_of.extend(h.iter().map(|&hj| floor_log2(hj / h_min).min(MAX_LEVELS - 1) as u8));
@@ -135,7 +132,9 @@ impl NeighbourLevels {
             self.member_positions.extend(members.iter().map(|&j| positions[j as usize]));
             self.member_h.clear();
             self.member_h.extend(members.iter().map(|&j| h[j as usize]));
-            level.build(members, &self.member_positions, &self.member_h, None, support, domain);
+            // Cells for the middle of the level's range of supports.
+            let cell_reach = support * h_min * 2f64.powi(k as i32) * std::f64::consts::SQRT_2;
+            level.build(members, &self.member_positions, &self.member_h, cell_reach, support, domain);
         }
     }
 
@@ -150,17 +149,15 @@ impl NeighbourLevels {
         }
     }
 
-    /// Calls `visit(j)` for every particle j with `radius` <= r_ij < S h_j,
-    /// level by level (only levels that reach beyond `radius`); `h` must be
-    /// that of the last build.
-    pub fn for_each_reaching(&self, x: &Vector2<f64>, radius: f64, h: &[f64], mut visit: impl FnMut(usize)) {
+    /// Calls `visit(j)` for every particle j with `radius` <= r_ij < S h_j (h_j
+    /// of the last build), level by level (only levels that reach beyond `radius`).
+    pub fn for_each_reaching(&self, x: &Vector2<f64>, radius: f64, mut visit: impl FnMut(usize)) {
         let r2_own = radius * radius;
         for level in self.levels.iter().filter(|level| level.reach > radius) {
             level.grid.for_each_within(x, level.reach, &level.positions, |slot, _, r2| {
-                let j = level.members[slot] as usize;
-                let reach = self.support * h[j];
+                let reach = level.supports[slot];
                 if r2 >= r2_own && r2 < reach * reach {
-                    visit(j);
+                    visit(level.members[slot] as usize);
                 }
             });
         }
@@ -207,7 +204,7 @@ mod tests {
         for i in (0..n).step_by(7) {
             let (mut found, mut r2) = (Vec::new(), Vec::new());
             levels.collect_within(&positions[i], 2.0 * h[i], &mut found, &mut r2);
-            levels.for_each_reaching(&positions[i], 2.0 * h[i], &h, |j| found.push(j as u32));
+            levels.for_each_reaching(&positions[i], 2.0 * h[i], |j| found.push(j as u32));
             found.sort_unstable();
             let expected: Vec<u32> = (0..n as u32)
                 .filter(|&j| {

@@ -518,7 +518,7 @@ impl NeighbourLists {
                     let reach = support * h[i];
                     let extra_from = pairs.len();
                     levels.collect_within(&positions[i], reach, own, r2);
-                    levels.for_each_reaching(&positions[i], reach, h, |j| pairs.push((i as u32, j as u32)));
+                    levels.for_each_reaching(&positions[i], reach, |j| pairs.push((i as u32, j as u32)));
                     pairs[extra_from..].sort_unstable();
                 }
                 start.push(own.len() as u32);
