@@ -36,8 +36,11 @@ use serde::{Deserialize, Serialize};
 /// active; otherwise it re-sorts and lists every particle, cheaper per particle.
 /// Measured on the galaxy standard scene to 9.8 Myr with an earlier form of the
 /// level search (scatter grids; 1 thread each, two runs side by side): 62.3 s
-/// with 4, 71.6 s with 1 (the active search whenever not all are active); not
-/// measured again for the present form.
+/// with 4, 71.6 s with 1 (the active search whenever not all are active). With
+/// the present form (commit ed2b2ea; the interval 29.9 to 37.4 Myr of the same
+/// scene, resumed from a checkpoint, one thread, two runs each in turn) 3, 4
+/// and 6 took 27.3 and 26.3 s, 27.8 and 26.4 s, 28.7 and 26.4 s: no difference
+/// above the noise.
 const ACTIVE_SEARCH_FRACTION: usize = 4;
 
 /// Time-step parameters.
