@@ -30,32 +30,27 @@ struct SortedSet {
     members: Vec<u32>,
     /// Positions in sorted order.
     positions: Vec<Vector2<f64>>,
-    /// Supports S h_j in sorted order.
+    /// Supports S h_j in sorted order (levels only).
     supports: Vec<f64>,
-    /// The widest support S h_j of a member.
+    /// The widest support S h_j of a member (levels only).
     reach: f64,
 }
 
 impl SortedSet {
-    /// Grids the particles `members` (their positions and smoothing lengths in
-    /// `positions` and `h` are those of the members, in the same order), in
-    /// cells sized for searches out to `cell_reach`.
-    fn build(
-        &mut self,
-        members: &[u32],
-        positions: &[Vector2<f64>],
-        h: &[f64],
-        cell_reach: f64,
-        support: f64,
-        domain: &Domain,
-    ) {
+    /// Grids the particles `members` (their positions in `positions`, in the
+    /// same order) in cells sized for searches out to `cell_reach`.
+    fn build(&mut self, members: &[u32], positions: &[Vector2<f64>], cell_reach: f64, domain: &Domain) {
         let order = self.grid.build_for_reach(positions, cell_reach, domain);
         self.positions.clear();
         self.positions.extend(order.iter().map(|&s| positions[s as usize]));
         self.members.clear();
         self.members.extend(order.iter().map(|&s| members[s as usize]));
+    }
+
+    /// The members' supports S h_j in sorted order and the widest of them.
+    fn record_supports(&mut self, h: &[f64], support: f64) {
         self.supports.clear();
-        self.supports.extend(order.iter().map(|&s| support * h[s as usize]));
+        self.supports.extend(self.members.iter().map(|&j| support * h[j as usize]));
         self.reach = self.supports.iter().copied().fold(0.0, f64::max);
     }
 }
@@ -71,7 +66,7 @@ pub struct NeighbourLevels {
     by_level: Vec<u32>,
     first: Vec<usize>,
     member_positions: Vec<Vector2<f64>>,
-    member_h: Vec<f64>,
+    median_scratch: Vec<f64>,
 }
 
 impl NeighbourLevels {
@@ -97,8 +92,8 @@ impl NeighbourLevels {
         if self.identity.len() != h.len() {
             self.identity = (0..h.len() as u32).collect();
         }
-        let reach = support * median(searching.iter().map(|&i| h[i]), &mut self.member_h);
-        self.all.build(&self.identity, positions, h, reach, support, domain);
+        let reach = support * median(searching.iter().map(|&i| h[i]), &mut self.median_scratch);
+        self.all.build(&self.identity, positions, reach, domain);
     }
 
     /// The second part of [`Self::build`]: the levels of smoothing length, for
@@ -130,11 +125,10 @@ impl NeighbourLevels {
             let members = &self.by_level[self.first[k]..self.first[k + 1]];
             self.member_positions.clear();
             self.member_positions.extend(members.iter().map(|&j| positions[j as usize]));
-            self.member_h.clear();
-            self.member_h.extend(members.iter().map(|&j| h[j as usize]));
             // Cells for the middle of the level's range of supports.
             let cell_reach = support * h_min * 2f64.powi(k as i32) * std::f64::consts::SQRT_2;
-            level.build(members, &self.member_positions, &self.member_h, cell_reach, support, domain);
+            level.build(members, &self.member_positions, cell_reach, domain);
+            level.record_supports(h, support);
         }
     }
 
