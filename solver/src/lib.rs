@@ -12,7 +12,7 @@ pub mod ic;
 pub mod integrate;
 pub mod io;
 pub mod kernel;
-pub mod neighbour_levels;
+pub mod neighbour_tree;
 pub mod neighbours;
 pub mod pair_block;
 pub mod particles;

@@ -25,7 +25,7 @@
 //! threads.
 
 use crate::domain::Domain;
-use crate::neighbour_levels::NeighbourLevels;
+use crate::neighbour_tree::NeighbourTree;
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
@@ -103,7 +103,7 @@ impl Axis {
 }
 
 /// Median of `values` (1 for none), sorted in the buffer `scratch`.
-pub(crate) fn median(values: impl Iterator<Item = f64>, scratch: &mut Vec<f64>) -> f64 {
+fn median(values: impl Iterator<Item = f64>, scratch: &mut Vec<f64>) -> f64 {
     scratch.clear();
     scratch.extend(values);
     if scratch.is_empty() {
@@ -137,9 +137,8 @@ impl NeighbourGrid {
         self.build_for_reach(positions, support * median_h, domain)
     }
 
-    /// As [`Self::build`], with cells sized for searches out to about `reach`
-    /// (the support of the particles that will search, not of those binned).
-    pub fn build_for_reach(&mut self, positions: &[Vector2<f64>], reach: f64, domain: &Domain) -> &[u32] {
+    /// As [`Self::build`], with cells sized for searches out to about `reach`.
+    fn build_for_reach(&mut self, positions: &[Vector2<f64>], reach: f64, domain: &Domain) -> &[u32] {
         let n = positions.len();
         let target = reach.max(f64::MIN_POSITIVE);
         self.axes = self.choose_axes(positions, target, domain);
@@ -486,14 +485,15 @@ impl NeighbourLists {
         self.assemble_extra(n);
     }
 
-    /// Lists the `active` particles (sorted, distinct) alone, searching `levels`:
-    /// own(i) holds the same particles as [`Self::build`] would give (in level
-    /// order), extra(i) the same in the same order; every other particle's lists
-    /// are empty. `positions` and `h` must be those `levels` was built with.
+    /// Lists the `active` particles (sorted, distinct) alone, searching `tree`:
+    /// own(i) holds the same particles as [`Self::build`] would give (in the
+    /// tree's order), extra(i) the same in the same order; every other
+    /// particle's lists are empty. `positions` and `h` must be those of the
+    /// tree's last refit.
     pub fn build_active(
         &mut self,
         active: &[usize],
-        levels: &NeighbourLevels,
+        tree: &NeighbourTree,
         positions: &[Vector2<f64>],
         h: &[f64],
         support: f64,
@@ -507,6 +507,7 @@ impl NeighbourLists {
             let first = active.partition_point(|&i| i < particles.start);
             let end = active.partition_point(|&i| i < particles.end);
             let mut listed = active[first..end].iter().peekable();
+            let mut reaching = Vec::new();
             let ChunkLists { start, own, r2, pairs } = chunk;
             start.clear();
             start.push(0);
@@ -515,11 +516,10 @@ impl NeighbourLists {
             pairs.clear();
             for i in particles {
                 if listed.next_if_eq(&&i).is_some() {
-                    let reach = support * h[i];
-                    let extra_from = pairs.len();
-                    levels.collect_within(&positions[i], reach, own, r2);
-                    levels.for_each_reaching(&positions[i], reach, |j| pairs.push((i as u32, j as u32)));
-                    pairs[extra_from..].sort_unstable();
+                    reaching.clear();
+                    tree.collect_pairs(&positions[i], support * h[i], own, r2, &mut reaching);
+                    reaching.sort_unstable();
+                    pairs.extend(reaching.iter().map(|&j| (i as u32, j)));
                 }
                 start.push(own.len() as u32);
             }

@@ -1,7 +1,7 @@
 //! The grid's pair sets equal brute-force O(N^2) pair sets exactly.
 
 use feather::domain::Domain;
-use feather::neighbour_levels::NeighbourLevels;
+use feather::neighbour_tree::NeighbourTree;
 use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -124,12 +124,12 @@ fn relisting_changed_particles_equals_a_full_build() {
         .unwrap();
 }
 
-/// Listing only the active particles through the smoothing-length levels gives
+/// Listing only the active particles through the tree gives
 /// each of them the own set and the extra list of a full build, and every other
 /// particle empty lists: smoothing lengths spread over a factor 36, in a
 /// periodic box and in an open one.
 #[test]
-fn active_lists_through_levels_equal_a_full_build() {
+fn active_lists_through_the_tree_equal_a_full_build() {
     let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(24));
     let strategy = (
         particles(600..1200, 0.0, 1.0, 0.006),
@@ -154,10 +154,10 @@ fn active_lists_through_levels_equal_a_full_build() {
             let mut active: Vec<usize> = active.into_iter().filter(|&i| i < position.len()).collect();
             active.sort_unstable();
             active.dedup();
-            let mut levels = NeighbourLevels::default();
-            levels.build(&position, &h, &active, SUPPORT, &domain);
+            let mut tree = NeighbourTree::default();
+            tree.build(&position, &h, SUPPORT, &domain);
             let mut partial = NeighbourLists::default();
-            partial.build_active(&active, &levels, &position, &h, SUPPORT);
+            partial.build_active(&active, &tree, &position, &h, SUPPORT);
             for i in 0..position.len() {
                 if active.binary_search(&i).is_ok() {
                     let own = |lists: &NeighbourLists| lists.own(i).iter().copied().collect::<BTreeSet<u32>>();

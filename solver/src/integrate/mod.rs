@@ -19,7 +19,7 @@ use crate::eos::EquationOfState;
 use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel};
 use crate::io::output::Checkpoint;
 use crate::kernel::Kernel;
-use crate::neighbour_levels::NeighbourLevels;
+use crate::neighbour_tree::NeighbourTree;
 use crate::neighbours::{NeighbourGrid, NeighbourLists};
 use crate::pair_block::PairParticle;
 use crate::particles::{Particles, PermuteScratch};
@@ -31,7 +31,7 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// A substep lists only its active particles, through [`NeighbourLevels`]
+/// A substep lists only its active particles, through [`NeighbourTree`]
 /// without re-sorting, when fewer than 1 / `ACTIVE_SEARCH_FRACTION` of all are
 /// active; otherwise it re-sorts and lists every particle, cheaper per particle.
 /// Measured on the galaxy standard scene to 9.8 Myr with an earlier form of the
@@ -121,7 +121,7 @@ pub struct Simulation<K, S, V, E, P> {
     hydro: bool,
     grid: NeighbourGrid,
     /// The search of substeps in which only some particles are active.
-    levels: NeighbourLevels,
+    tree: NeighbourTree,
     lists: NeighbourLists,
     permute_scratch: PermuteScratch,
     predicted_velocity: Vec<Vector2<f64>>,
@@ -189,8 +189,8 @@ where
     fn list_every_particle_in_place(&mut self) {
         let p = &self.particles;
         let all: Vec<usize> = (0..p.len()).collect();
-        self.levels.build(&p.position, &p.h, &all, K::SUPPORT, &self.domain);
-        self.lists.build_active(&all, &self.levels, &p.position, &p.h, K::SUPPORT);
+        self.tree.build(&p.position, &p.h, K::SUPPORT, &self.domain);
+        self.lists.build_active(&all, &self.tree, &p.position, &p.h, K::SUPPORT);
     }
 
     /// Test particles: no neighbour search, density or SPH forces; every step is the
@@ -236,7 +236,7 @@ where
             updates_by_bin: Vec::new(),
             hydro,
             grid: NeighbourGrid::default(),
-            levels: NeighbourLevels::default(),
+            tree: NeighbourTree::default(),
             lists: NeighbourLists::default(),
             permute_scratch: PermuteScratch::default(),
             predicted_velocity: Vec::new(),
@@ -513,6 +513,7 @@ where
         self.particles.permute(order, &mut self.permute_scratch);
         if let Some(timeline) = &mut self.timeline {
             timeline.permute(order);
+            self.tree.permute(order);
         }
         // Inactive particles keep their switch from their last step.
         if self.shear_switch.len() == order.len() {
@@ -521,25 +522,27 @@ where
     }
 
     /// The neighbour search of a substep with only the `active` particles (sorted)
-    /// to list: the particles keep their order; all of them are gridded, the
-    /// active ones whose neighbour counts fall outside the rule's bounds are
-    /// settled, then the levels of smoothing length are gridded and the active
-    /// particles listed.
+    /// to list: the particles keep their order; the tree of the block's start
+    /// is refitted to the drifted positions, the active particles whose
+    /// neighbour counts fall outside the rule's bounds are settled, and the
+    /// active particles listed.
     fn update_active_neighbours(&mut self, active: &[usize]) -> Result<(), RunError> {
         let support = K::SUPPORT;
         let p = &self.particles;
-        self.levels.build_all(&p.position, &p.h, active, support, &self.domain);
-        let (rule, levels) = (self.smoothing, &self.levels);
+        self.tree.refit(&p.position, &p.h, support, &self.domain);
+        let (rule, tree) = (self.smoothing, &self.tree);
         let outside: Vec<usize> = active
             .par_iter()
             .copied()
-            .filter(|&i| !rule.accepts(levels.count_within(&p.position[i], support * p.h[i])))
+            .filter(|&i| !rule.accepts(tree.count_within(&p.position[i], support * p.h[i])))
             .collect();
-        settle(&mut self.particles, rule, support, self.time, &outside, |x, radius, _| levels.count_within(x, radius))?;
+        settle(&mut self.particles, rule, support, self.time, &outside, |x, radius, _| tree.count_within(x, radius))?;
         self.check_periodic_reach()?;
         let p = &self.particles;
-        self.levels.build_levels(&p.position, &p.h, support, &self.domain);
-        self.lists.build_active(active, &self.levels, &p.position, &p.h, support);
+        if !outside.is_empty() {
+            self.tree.refit(&p.position, &p.h, support, &self.domain);
+        }
+        self.lists.build_active(active, &self.tree, &p.position, &p.h, support);
         Ok(())
     }
 

@@ -1,0 +1,366 @@
+//! Neighbour search for a few active particles among many: a k-d tree whose
+//! nodes hold the bounding box of their particles and the widest kernel
+//! support S h_j among them (as the tree of GADGET-2 stores the largest
+//! smoothing length of each node for its symmetric SPH search; Springel 2005,
+//! MNRAS 364, 1105, section 4).
+//!
+//! A substep of individual time steps (`crate::integrate`) needs, for its active
+//! particles only, every j with r_ij < S max(h_i, h_j): a single grid would have
+//! to be searched out to the support of the widest kernel anywhere (in a galaxy,
+//! a particle of the sparse outskirts), or be rebuilt whole with lists for all.
+//! The tree answers both halves in one walk: a node is opened when the distance
+//! from x_i to its box is below max(S h_i, the widest support in the node).
+//!
+//! [`NeighbourTree::build`] splits the particles at the median of the longer
+//! side of their box, down to leaves of `LEAF`; [`NeighbourTree::refit`]
+//! measures the boxes and supports again for new positions and smoothing
+//! lengths, keeping the split. Boxes then grow as the particles drift, and the
+//! results stay exact. The split and the walk (depth first, lower half first)
+//! depend on the positions alone, not on the number of threads.
+
+use crate::domain::Domain;
+use nalgebra::Vector2;
+use rayon::prelude::*;
+
+/// Particles per leaf.
+const LEAF: usize = 16;
+/// Below this many particles a split is not worth a parallel task.
+const PARALLEL_SPLIT: usize = 4096;
+
+/// A node's bounding box and the widest support S h_j of its particles
+/// (an empty box and -inf when it has none).
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    lo: Vector2<f64>,
+    hi: Vector2<f64>,
+    reach: f64,
+}
+
+const EMPTY: Node = Node {
+    lo: Vector2::new(f64::INFINITY, f64::INFINITY),
+    hi: Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+    reach: f64::NEG_INFINITY,
+};
+
+impl Node {
+    fn union(&self, other: &Node) -> Node {
+        Node { lo: self.lo.inf(&other.lo), hi: self.hi.sup(&other.hi), reach: self.reach.max(other.reach) }
+    }
+}
+
+/// The tree in heap order: node 1 is the root, node k has children 2k and
+/// 2k + 1, and leaf l is node `leaves + l`, holding the slots `LEAF l..LEAF (l + 1)`.
+#[derive(Debug, Default)]
+pub struct NeighbourTree {
+    domain: Option<Domain>,
+    /// Number of leaves, a power of two (those past the particles are empty).
+    leaves: usize,
+    /// Particle index of each slot.
+    order: Vec<u32>,
+    /// Positions and supports S h_j in slot order, as of the last refit.
+    positions: Vec<Vector2<f64>>,
+    supports: Vec<f64>,
+    nodes: Vec<Node>,
+    inverse: Vec<u32>,
+}
+
+impl NeighbourTree {
+    /// Splits the particles at `positions` into a new tree and refits it for
+    /// smoothing lengths `h` and kernel support `support` (in units of h).
+    pub fn build(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) {
+        let n = positions.len();
+        self.leaves = n.div_ceil(LEAF).next_power_of_two();
+        self.order.clear();
+        self.order.extend(0..n as u32);
+        split(&mut self.order, positions, self.leaves);
+        self.refit(positions, h, support, domain);
+    }
+
+    /// Follows a reordering of the particles: new index k is old index `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        self.inverse.resize(order.len(), 0);
+        for (k, &old) in order.iter().enumerate() {
+            self.inverse[old as usize] = k as u32;
+        }
+        for slot in &mut self.order {
+            *slot = self.inverse[*slot as usize];
+        }
+    }
+
+    /// Measures every node's box and widest support again, for the particles
+    /// at `positions` with smoothing lengths `h`, in the split of the last build.
+    pub fn refit(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) {
+        let n = self.order.len();
+        assert_eq!(n, positions.len(), "tree refitted for other particles than it was built for");
+        self.domain = Some(*domain);
+        self.positions.resize(n, Vector2::zeros());
+        self.supports.resize(n, 0.0);
+        let leaf: Vec<Node> = self
+            .order
+            .par_chunks(LEAF)
+            .zip(self.positions.par_chunks_mut(LEAF))
+            .zip(self.supports.par_chunks_mut(LEAF))
+            .map(|((members, x), s)| {
+                let mut node = EMPTY;
+                for ((&j, x), s) in members.iter().zip(x).zip(s) {
+                    *x = positions[j as usize];
+                    *s = support * h[j as usize];
+                    node = Node { lo: node.lo.inf(x), hi: node.hi.sup(x), reach: node.reach.max(*s) };
+                }
+                node
+            })
+            .collect();
+        self.nodes.clear();
+        self.nodes.resize(2 * self.leaves, EMPTY);
+        self.nodes[self.leaves..self.leaves + leaf.len()].copy_from_slice(&leaf);
+        for k in (1..self.leaves).rev() {
+            self.nodes[k] = self.nodes[2 * k].union(&self.nodes[2 * k + 1]);
+        }
+    }
+
+    /// Appends to `own` every particle j with r_ij < `radius` and r_ij^2 to
+    /// `own_r2`, and to `extra` every j with `radius` <= r_ij < S h_j (h_j of
+    /// the last refit), each in the tree's order.
+    pub fn collect_pairs(
+        &self,
+        x: &Vector2<f64>,
+        radius: f64,
+        own: &mut Vec<u32>,
+        own_r2: &mut Vec<f64>,
+        extra: &mut Vec<u32>,
+    ) {
+        if self.is_open() {
+            self.collect_pairs_in::<false>(x, radius, own, own_r2, extra);
+        } else {
+            self.collect_pairs_in::<true>(x, radius, own, own_r2, extra);
+        }
+    }
+
+    #[inline]
+    fn collect_pairs_in<const PERIODIC: bool>(
+        &self,
+        x: &Vector2<f64>,
+        radius: f64,
+        own: &mut Vec<u32>,
+        own_r2: &mut Vec<f64>,
+        extra: &mut Vec<u32>,
+    ) {
+        let r2_own = radius * radius;
+        self.walk::<PERIODIC>(
+            x,
+            |node| radius.max(node.reach),
+            |slots| {
+                // Every candidate is written and the counts advance only for
+                // those inside: no data-dependent branch.
+                let (mut own_j, mut own_d2, mut extra_j) = ([0u32; LEAF], [0.0; LEAF], [0u32; LEAF]);
+                let (mut kept, mut reached) = (0, 0);
+                for slot in slots {
+                    let r2 = self.separation::<PERIODIC>(x, &self.positions[slot]).norm_squared();
+                    let reach = self.supports[slot];
+                    let j = self.order[slot];
+                    own_j[kept] = j;
+                    own_d2[kept] = r2;
+                    extra_j[reached] = j;
+                    kept += usize::from(r2 < r2_own);
+                    reached += usize::from((r2 >= r2_own) & (r2 < reach * reach));
+                }
+                own.extend_from_slice(&own_j[..kept]);
+                own_r2.extend_from_slice(&own_d2[..kept]);
+                extra.extend_from_slice(&extra_j[..reached]);
+            },
+        );
+    }
+
+    /// Number of particles with |x - x_j| < radius (positions of the last refit).
+    pub fn count_within(&self, x: &Vector2<f64>, radius: f64) -> u32 {
+        if self.is_open() {
+            self.count_within_in::<false>(x, radius)
+        } else {
+            self.count_within_in::<true>(x, radius)
+        }
+    }
+
+    fn count_within_in<const PERIODIC: bool>(&self, x: &Vector2<f64>, radius: f64) -> u32 {
+        let r2max = radius * radius;
+        let mut count = 0;
+        self.walk::<PERIODIC>(
+            x,
+            |_| radius,
+            |slots| {
+                for xj in &self.positions[slots] {
+                    count += u32::from(self.separation::<PERIODIC>(x, xj).norm_squared() < r2max);
+                }
+            },
+        );
+        count
+    }
+
+    fn is_open(&self) -> bool {
+        self.domain.as_ref().expect("tree searched before refit").periodic == [false, false]
+    }
+
+    /// Calls `leaf(slots)` for every leaf whose box, and every ancestor's,
+    /// lies closer to x than `opening(node)`, depth first, lower half first.
+    #[inline]
+    fn walk<const PERIODIC: bool>(
+        &self,
+        x: &Vector2<f64>,
+        opening: impl Fn(&Node) -> f64,
+        mut leaf: impl FnMut(std::ops::Range<usize>),
+    ) {
+        let opens = |k: usize| {
+            let node = &self.nodes[k];
+            let open = opening(node);
+            self.gap_squared::<PERIODIC>(x, node) < open * open
+        };
+        if !opens(1) {
+            return;
+        }
+        let mut stack = [0usize; 64];
+        let mut depth = 0;
+        let mut k = 1;
+        loop {
+            if k >= self.leaves {
+                let l = k - self.leaves;
+                leaf(l * LEAF..((l + 1) * LEAF).min(self.order.len()));
+            } else {
+                match (opens(2 * k), opens(2 * k + 1)) {
+                    (true, true) => {
+                        stack[depth] = 2 * k + 1;
+                        depth += 1;
+                        k *= 2;
+                        continue;
+                    }
+                    (true, false) => {
+                        k *= 2;
+                        continue;
+                    }
+                    (false, true) => {
+                        k = 2 * k + 1;
+                        continue;
+                    }
+                    (false, false) => {}
+                }
+            }
+            if depth == 0 {
+                return;
+            }
+            depth -= 1;
+            k = stack[depth];
+        }
+    }
+
+    /// a - b, by the minimum image on periodic axes when `PERIODIC`.
+    #[inline]
+    fn separation<const PERIODIC: bool>(&self, a: &Vector2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
+        if PERIODIC {
+            self.domain.as_ref().expect("tree searched before refit").separation(a, b)
+        } else {
+            a - b
+        }
+    }
+
+    /// Square of a lower bound on the distance from x to any point of the
+    /// node's box (the minimum image on periodic axes); infinite when empty.
+    #[inline]
+    fn gap_squared<const PERIODIC: bool>(&self, x: &Vector2<f64>, node: &Node) -> f64 {
+        let (lo, hi) = (&node.lo, &node.hi);
+        if lo.x > hi.x {
+            return f64::INFINITY;
+        }
+        let domain = self.domain.as_ref().expect("tree searched before refit");
+        let mut gap2 = 0.0;
+        for axis in 0..2 {
+            let gap = if PERIODIC && domain.periodic[axis] {
+                // The minimum-image distance is 1-Lipschitz: at least the
+                // distance to the box centre less the half-width. Both lie in
+                // the box, so one period folds the distance.
+                let period = domain.size(axis);
+                let d = (x[axis] - 0.5 * (lo[axis] + hi[axis])).abs();
+                d.min(period - d) - 0.5 * (hi[axis] - lo[axis])
+            } else {
+                (lo[axis] - x[axis]).max(x[axis] - hi[axis])
+            };
+            let gap = gap.max(0.0);
+            gap2 += gap * gap;
+        }
+        gap2
+    }
+}
+
+/// Orders `members`, the particles of `leaves` consecutive leaves filled from
+/// the first, so that each leaf's particles are the ones its node's splits
+/// give it: the lower half of the leaves gets the particles below the median
+/// of the longer side of the members' box (ties broken by index).
+fn split(members: &mut [u32], positions: &[Vector2<f64>], leaves: usize) {
+    if leaves == 1 || members.len() <= LEAF {
+        return;
+    }
+    let half = leaves / 2;
+    let at = half * LEAF;
+    if at >= members.len() {
+        return split(members, positions, half);
+    }
+    let (lo, hi) =
+        members.iter().fold((Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY)), |(lo, hi), &j| {
+            (lo.inf(&positions[j as usize]), hi.sup(&positions[j as usize]))
+        });
+    let axis = usize::from(hi.y - lo.y > hi.x - lo.x);
+    members.select_nth_unstable_by(at, |&a, &b| {
+        positions[a as usize][axis].total_cmp(&positions[b as usize][axis]).then(a.cmp(&b))
+    });
+    let (lower, upper) = members.split_at_mut(at);
+    if lower.len() >= PARALLEL_SPLIT {
+        rayon::join(|| split(lower, positions, half), || split(upper, positions, half));
+    } else {
+        split(lower, positions, half);
+        split(upper, positions, half);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Every pair r_ij < S max(h_i, h_j) by brute force, against the tree, with
+    /// smoothing lengths spread over a factor 20, in a periodic and an open
+    /// box, before and after the particles move (the split of the first
+    /// positions refitted to the second).
+    #[test]
+    fn pairs_match_brute_force() {
+        for domain in [Domain::periodic_box([0.0, 0.0], [1.0, 1.0]), Domain::open_box([0.0, 0.0], [1.0, 1.0])] {
+            let mut rng = ChaCha8Rng::seed_from_u64(3);
+            let n = 600;
+            let mut positions: Vec<Vector2<f64>> = (0..n).map(|_| Vector2::new(rng.random(), rng.random())).collect();
+            let h: Vec<f64> = (0..n).map(|_| 0.005 * 20f64.powf(rng.random::<f64>())).collect();
+            let mut tree = NeighbourTree::default();
+            tree.build(&positions, &h, 2.0, &domain);
+            for moved in [false, true] {
+                if moved {
+                    for x in &mut positions {
+                        *x = Vector2::new(rng.random(), rng.random());
+                    }
+                    tree.refit(&positions, &h, 2.0, &domain);
+                }
+                for i in (0..n).step_by(7) {
+                    let (mut own, mut own_r2, mut extra) = (Vec::new(), Vec::new(), Vec::new());
+                    tree.collect_pairs(&positions[i], 2.0 * h[i], &mut own, &mut own_r2, &mut extra);
+                    let mut own: Vec<usize> = own.into_iter().map(|j| j as usize).collect();
+                    let mut extra: Vec<usize> = extra.into_iter().map(|j| j as usize).collect();
+                    own.sort_unstable();
+                    extra.sort_unstable();
+                    let r = |j: usize| domain.separation(&positions[i], &positions[j]).norm();
+                    let expected_own: Vec<usize> = (0..n).filter(|&j| r(j) < 2.0 * h[i]).collect();
+                    let expected_extra: Vec<usize> =
+                        (0..n).filter(|&j| r(j) >= 2.0 * h[i] && r(j) < 2.0 * h[j]).collect();
+                    assert_eq!(own, expected_own, "own neighbours of {i}, moved {moved}");
+                    assert_eq!(extra, expected_extra, "reaching neighbours of {i}, moved {moved}");
+                    let within = (0..n).filter(|&j| r(j) < 0.05).count();
+                    assert_eq!(tree.count_within(&positions[i], 0.05), within as u32);
+                }
+            }
+        }
+    }
+}
