@@ -35,12 +35,12 @@ use serde::{Deserialize, Serialize};
 /// without re-sorting, when fewer than 1 / `ACTIVE_SEARCH_FRACTION` of all are
 /// active; otherwise it re-sorts and lists every particle, cheaper per particle.
 /// Measured on the galaxy standard scene to 9.8 Myr with an earlier form of the
-/// level search (scatter grids; 1 thread each, two runs side by side): 62.3 s
-/// with 4, 71.6 s with 1 (the active search whenever not all are active). With
-/// the present form (commit ed2b2ea; the interval 29.9 to 37.4 Myr of the same
-/// scene, resumed from a checkpoint, one thread, two runs each in turn) 3, 4
-/// and 6 took 27.3 and 26.3 s, 27.8 and 26.4 s, 28.7 and 26.4 s: no difference
-/// above the noise.
+/// active-only search (scatter grids; 1 thread each, two runs side by side):
+/// 62.3 s with 4, 71.6 s with 1 (the active search whenever not all are
+/// active). With the tree (commit 6f7ef42; the interval 29.9 to 37.4 Myr of
+/// the same scene, resumed from a checkpoint, one thread, two fractions side
+/// by side) 4 against 3 took 22.6 and 22.8 s, 4 against 6 23.4 and 23.0 s, 3
+/// against 6 24.0 and 23.8 s: no difference above the noise.
 const ACTIVE_SEARCH_FRACTION: usize = 4;
 
 /// Time-step parameters.
