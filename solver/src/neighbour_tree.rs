@@ -61,7 +61,6 @@ pub struct NeighbourTree {
     positions: Vec<Vector2<f64>>,
     supports: Vec<f64>,
     nodes: Vec<Node>,
-    inverse: Vec<u32>,
 }
 
 impl NeighbourTree {
@@ -74,17 +73,6 @@ impl NeighbourTree {
         self.order.extend(0..n as u32);
         split(&mut self.order, positions, self.leaves);
         self.refit(positions, h, support, domain);
-    }
-
-    /// Follows a reordering of the particles: new index k is old index `order[k]`.
-    pub fn permute(&mut self, order: &[u32]) {
-        self.inverse.resize(order.len(), 0);
-        for (k, &old) in order.iter().enumerate() {
-            self.inverse[old as usize] = k as u32;
-        }
-        for slot in &mut self.order {
-            *slot = self.inverse[*slot as usize];
-        }
     }
 
     /// Measures every node's box and widest support again, for the particles

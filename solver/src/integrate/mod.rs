@@ -507,13 +507,17 @@ where
         Ok(())
     }
 
-    /// Grids the particles and reorders them by cell.
+    /// Grids the particles and reorders them by cell; with individual steps
+    /// also splits them into a new tree for the active-only substeps that
+    /// follow (a tree kept from the block's start, refitted ever since, opens
+    /// more leaves the longer the block: measured in `results/README.md`).
     fn sort_by_cell(&mut self) {
         let order = self.grid.build(&self.particles.position, &self.particles.h, K::SUPPORT, &self.domain);
         self.particles.permute(order, &mut self.permute_scratch);
         if let Some(timeline) = &mut self.timeline {
             timeline.permute(order);
-            self.tree.permute(order);
+            let p = &self.particles;
+            self.tree.build(&p.position, &p.h, K::SUPPORT, &self.domain);
         }
         // Inactive particles keep their switch from their last step.
         if self.shear_switch.len() == order.len() {
@@ -522,8 +526,8 @@ where
     }
 
     /// The neighbour search of a substep with only the `active` particles (sorted)
-    /// to list: the particles keep their order; the tree of the block's start
-    /// is refitted to the drifted positions, the active particles whose
+    /// to list: the particles keep their order; the tree of the last re-sort
+    /// (or of the block's start) is refitted to the drifted positions, the active particles whose
     /// neighbour counts fall outside the rule's bounds are settled, and the
     /// active particles listed.
     fn update_active_neighbours(&mut self, active: &[usize]) -> Result<(), RunError> {
