@@ -509,8 +509,8 @@ where
 
     /// Grids the particles and reorders them by cell; with individual steps
     /// also splits them into a new tree for the active-only substeps that
-    /// follow (a tree kept from the block's start, refitted ever since, opens
-    /// more leaves the longer the block: measured in `results/README.md`).
+    /// follow (late in a galaxy run, where blocks are long, 6 % less time than
+    /// refitting the split of the block's start: `results/README.md`).
     fn sort_by_cell(&mut self) {
         let order = self.grid.build(&self.particles.position, &self.particles.h, K::SUPPORT, &self.domain);
         self.particles.permute(order, &mut self.permute_scratch);
@@ -527,9 +527,9 @@ where
 
     /// The neighbour search of a substep with only the `active` particles (sorted)
     /// to list: the particles keep their order; the tree of the last re-sort
-    /// (or of the block's start) is refitted to the drifted positions, the active particles whose
-    /// neighbour counts fall outside the rule's bounds are settled, and the
-    /// active particles listed.
+    /// (or of the block's start) is refitted to the drifted positions, the
+    /// active particles whose neighbour counts fall outside the rule's bounds
+    /// are settled, and the active particles listed.
     fn update_active_neighbours(&mut self, active: &[usize]) -> Result<(), RunError> {
         let support = K::SUPPORT;
         let p = &self.particles;
