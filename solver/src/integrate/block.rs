@@ -118,8 +118,6 @@ where
         let limiter = self.stepping.individual.is_some_and(|o| o.limiter);
         let n = self.particles.len();
         let all: Vec<usize> = (0..n).collect();
-        let p = &self.particles;
-        self.tree.build(&p.position, &p.h, K::SUPPORT, &self.domain);
         let wanted = self.wanted_bins(base, &all)?;
         let bin = if limiter { self.limited_bins(&wanted, &all, &wanted).0 } else { wanted };
         let end = bin.iter().map(|&b| length(b)).collect();

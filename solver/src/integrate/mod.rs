@@ -510,12 +510,15 @@ where
     /// Grids the particles and reorders them by cell; with individual steps
     /// also splits them into a new tree for the active-only substeps that
     /// follow (late in a galaxy run, where blocks are long, 6 % less time than
-    /// refitting the split of the block's start: `results/README.md`).
+    /// refitting one split per block: `results/README.md`). The last substep
+    /// of a block re-sorts, so its tree also serves the next block.
     fn sort_by_cell(&mut self) {
         let order = self.grid.build(&self.particles.position, &self.particles.h, K::SUPPORT, &self.domain);
         self.particles.permute(order, &mut self.permute_scratch);
         if let Some(timeline) = &mut self.timeline {
             timeline.permute(order);
+        }
+        if self.stepping.individual.is_some() {
             let p = &self.particles;
             self.tree.build(&p.position, &p.h, K::SUPPORT, &self.domain);
         }
@@ -527,7 +530,7 @@ where
 
     /// The neighbour search of a substep with only the `active` particles (sorted)
     /// to list: the particles keep their order; the tree of the last re-sort
-    /// (or of the block's start) is refitted to the drifted positions, the
+    /// is refitted to the drifted positions, the
     /// active particles whose neighbour counts fall outside the rule's bounds
     /// are settled, and the active particles listed.
     fn update_active_neighbours(&mut self, active: &[usize]) -> Result<(), RunError> {
