@@ -6,7 +6,7 @@
 mod support;
 
 use feather::run::{run_scene, RunOptions, RunSummary};
-use feather::scene::Scene;
+use feather::scene::{MonaghanParameters, Scene, ViscosityChoice};
 use std::path::Path;
 use support::{run_with_threads, same_files};
 
@@ -137,8 +137,20 @@ fn without_the_limiter_a_point_explosion_conserves_energy_worse() {
 /// lists that the checkpoint does not hold).
 #[test]
 fn a_resumed_run_with_individual_steps_matches_the_uninterrupted_one() {
+    resumed_run_matches_the_uninterrupted_one(sedov("steps = \"individual\""));
+}
+
+/// The same with the Balsara switch, whose value for each inactive particle
+/// comes from its last step: the checkpoint must hold it.
+#[test]
+fn a_resumed_run_with_individual_steps_and_the_shear_switch_matches_the_uninterrupted_one() {
+    let mut scene = sedov("steps = \"individual\"");
+    scene.viscosity = ViscosityChoice::Monaghan(MonaghanParameters { balsara: true, ..MonaghanParameters::default() });
+    resumed_run_matches_the_uninterrupted_one(scene);
+}
+
+fn resumed_run_matches_the_uninterrupted_one(full: Scene) {
     let dir = tempfile::tempdir().unwrap();
-    let full = sedov("steps = \"individual\"");
     let mut first_half = full.clone();
     first_half.time.end = full.time.end / 2.0;
     let (whole, pieces) = (dir.path().join("whole"), dir.path().join("pieces"));

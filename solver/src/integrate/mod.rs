@@ -165,7 +165,9 @@ where
     /// field as the last step left them ([`crate::io::output::read_checkpoint`]).
     /// Nothing is recomputed, so the next step is bit for bit the one the
     /// interrupted run would have taken. With individual steps the neighbour
-    /// lists are listed again (in place) for the limiter of the first block.
+    /// lists are listed again (in place) for the limiter of the first block,
+    /// and the checkpoint's Balsara switch is what the inactive particles of
+    /// its first substeps show their active neighbours.
     pub fn resume(
         checkpoint: Checkpoint,
         domain: Domain,
@@ -174,9 +176,12 @@ where
         stepping: TimeStepping,
         hydro: bool,
     ) -> Result<Self, RunError> {
-        let Checkpoint { particles, time, step, .. } = checkpoint;
+        let Checkpoint { particles, time, step, shear_switch, .. } = checkpoint;
         let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, hydro)?;
         sim.steps = step;
+        if V::SHEAR_SWITCH && shear_switch.len() == sim.particles.len() {
+            sim.shear_switch = shear_switch;
+        }
         if hydro && stepping.individual.is_some() {
             sim.list_every_particle_in_place();
         }

@@ -104,11 +104,19 @@ impl RunOutput {
     }
 
     /// Writes `checkpoint.npz`: the whole state after `step` steps and `snapshots`
-    /// snapshots ([`read_checkpoint`] restores it).
-    pub fn write_checkpoint(&self, particles: &Particles, time: f64, step: u64) -> std::io::Result<()> {
+    /// snapshots, with the Balsara switch of the last force evaluation
+    /// (empty without one; [`read_checkpoint`] restores it).
+    pub fn write_checkpoint(
+        &self,
+        particles: &Particles,
+        shear_switch: &[f64],
+        time: f64,
+        step: u64,
+    ) -> std::io::Result<()> {
         let p = particles;
         let n = p.len();
         atomically(&self.dir.join("checkpoint.npz"), |npz| {
+            npz.add_f64("shear_switch", &[shear_switch.len()], shear_switch)?;
             add_snapshot_arrays(npz, p, time, step)?;
             npz.add_u64("snapshots", &[], &[self.snapshots as u64])?;
             npz.add_f64("acceleration", &[n, 2], &flat(&p.acceleration))?;
@@ -181,6 +189,9 @@ pub struct Checkpoint {
     pub step: u64,
     /// Snapshots written before it (the next is `snapshot_{snapshots:04}.npz`).
     pub snapshots: usize,
+    /// The Balsara switch f_i of the last force evaluation, in the particles'
+    /// order; empty without one (or in a checkpoint written before it was kept).
+    pub shear_switch: Vec<f64>,
 }
 
 fn scalar_f64(path: &Path, name: &str) -> std::io::Result<f64> {
@@ -240,6 +251,12 @@ pub fn read_checkpoint(path: &Path) -> std::io::Result<Checkpoint> {
         time: scalar_f64(path, "time")?,
         step: scalar_u64(path, "step")?,
         snapshots: scalar_u64(path, "snapshots")? as usize,
+        shear_switch: match read_f64(path, "shear_switch") {
+            Ok((_, switch)) if switch.len() == n => switch,
+            Ok((_, switch)) if switch.is_empty() => switch,
+            Ok(_) => return Err(invalid(path, "shear_switch")),
+            Err(_) => Vec::new(),
+        },
     })
 }
 
