@@ -14,8 +14,9 @@
 //!
 //! The limiter of Saitoh & Makino (2009, ApJ 697, L99) also wakes a particle whose
 //! neighbour has just taken a step more than `LIMITER_RATIO` times shorter than its own: its step is
-//! cut short to end with that neighbour's, and its opening kick is corrected to
-//! the shortened step at the end (Durier & Dalla Vecchia 2012, MNRAS 419, 465).
+//! cut short to end with that neighbour's, and its opening kick and its drift
+//! so far are corrected at once to the shortened step (the kick as in Durier &
+//! Dalla Vecchia 2012, MNRAS 419, 465).
 //!
 //! Times of kicks are kept in half ticks, so every kick, drift and prediction is
 //! an exact multiple of the block step's tick: with every particle in bin 0 a
@@ -133,12 +134,6 @@ where
             self.time =
                 if next == TICKS { start_time + base } else { start_time + next as f64 * (base / TICKS as f64) };
             self.check_in_domain()?;
-            // A woken particle's opening kick, made for its whole planned step, is
-            // brought back to the middle of the step it actually took.
-            let t = self.timeline.as_ref().expect("set above");
-            let woken: Vec<usize> =
-                t.active().into_iter().filter(|&i| t.start[i] + length(t.bin[i]) != t.tick).collect();
-            self.kick_to(&woken, |t, i| t.start[i] + t.tick);
             self.hydro_forces(0.0)?;
             let active = self.timeline.as_ref().expect("set above").active();
             self.kick_to(&active, |t, _| 2 * t.tick);
@@ -184,11 +179,52 @@ where
             t.end[i] = tick + length(b);
         }
         // Applied in any order: the earliest wake-up wins.
+        let mut woken = Vec::with_capacity(wake.len());
         for (j, end) in wake {
-            t.end[j] = t.end[j].min(end);
+            if end < t.end[j] {
+                t.end[j] = end;
+                woken.push(j);
+            }
         }
+        woken.sort_unstable();
+        woken.dedup();
+        self.shorten_steps(&woken);
         self.kick_to(active, |t, i| 2 * t.start[i] + length(t.bin[i]));
         Ok(())
+    }
+
+    /// Brings each of the `woken` particles' opening kick, made for a longer
+    /// step, to the middle of its shortened step (Durier & Dalla Vecchia 2012),
+    /// and its position to where the drift since the step began would have
+    /// taken it with that velocity: the position moves by the change of the
+    /// velocity times the time since the step began. Without the position's
+    /// correction a woken particle keeps the displacement of the longer kick,
+    /// along its acceleration (in a disk, inward), and the disk loses angular
+    /// momentum (`results/README.md`).
+    fn shorten_steps(&mut self, woken: &[usize]) {
+        let t = self.timeline.as_ref().expect("inside a block");
+        let half_tick = t.half_tick();
+        let (p, domain) = (&self.particles, self.domain);
+        let shortened: Vec<_> = woken
+            .par_iter()
+            .map(|&j| {
+                let to = t.start[j] + t.end[j];
+                let dt = to as f64 * half_tick - t.kicked[j] as f64 * half_tick;
+                let dv = p.acceleration[j] * dt;
+                let mut x = p.position[j] + dv * ((2 * (t.tick - t.start[j])) as f64 * half_tick);
+                domain.wrap(&mut x);
+                (to, x, p.velocity[j] + dv, p.internal_energy[j] + p.internal_energy_rate[j] * dt)
+            })
+            .collect();
+        let (p, t) = (&mut self.particles, self.timeline.as_mut().expect("inside a block"));
+        for (&j, (to, x, v, u)) in woken.iter().zip(shortened) {
+            p.position[j] = x;
+            p.velocity[j] = v;
+            if E::EVOLVES_ENERGY {
+                p.internal_energy[j] = u;
+            }
+            t.kicked[j] = to;
+        }
     }
 
     /// The bin of each of the `particles`' own criteria within a block of length
@@ -290,5 +326,59 @@ where
             }
             t.kicked[i] = to;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::Domain;
+    use crate::eos::Isothermal;
+    use crate::hydro::ForceModel;
+    use crate::integrate::TimeStepping;
+    use crate::kernel::CubicSpline2D;
+    use crate::particles::Particles;
+    use crate::potential::SpiralGalaxy;
+    use crate::scheme::{NoViscosity, StandardSph};
+    use nalgebra::Vector2;
+
+    /// A particle planned for a step of a quarter block, drifted a sixteenth of
+    /// the block with the opening kick of that step, then woken to end its step
+    /// at an eighth: afterwards its velocity and position are those of the
+    /// kick–drift–kick step of an eighth, at a sixteenth.
+    #[test]
+    fn a_woken_particle_is_where_the_kick_drift_kick_of_its_shortened_step_puts_it() {
+        let (x0, v0, a) = (Vector2::new(4.0, 0.5), Vector2::new(-10.0, 170.0), Vector2::new(-3000.0, 400.0));
+        let model = ForceModel {
+            kernel: CubicSpline2D,
+            scheme: StandardSph,
+            viscosity: NoViscosity,
+            eos: Isothermal { sound_speed: 1.0 },
+            potential: SpiralGalaxy::standard(),
+        };
+        let particles = Particles::new(vec![x0], vec![v0], vec![1.0], vec![0.0], vec![0.0]);
+        let domain = Domain::open_box([-20.0, -20.0], [20.0, 20.0]);
+        let base = 1.0 / 1024.0;
+        let stepping = TimeStepping { dt_max: Some(base), ..TimeStepping::default() };
+        let mut sim = Simulation::new_test_particles(particles, domain, model, stepping, 0.25).unwrap();
+        let (planned, drifted, shortened) = (TICKS / 4, TICKS / 16, TICKS / 8);
+        let seconds = |ticks: u64| ticks as f64 * base / TICKS as f64;
+        sim.particles.acceleration[0] = a;
+        sim.particles.velocity[0] = v0 + a * (0.5 * seconds(planned));
+        sim.particles.position[0] = x0 + sim.particles.velocity[0] * seconds(drifted);
+        sim.timeline = Some(Timeline {
+            base,
+            tick: drifted,
+            bin: vec![2],
+            start: vec![0],
+            end: vec![shortened],
+            kicked: vec![planned],
+        });
+        sim.shorten_steps(&[0]);
+        let v_half = v0 + a * (0.5 * seconds(shortened));
+        let x = x0 + v_half * seconds(drifted);
+        assert!((sim.particles.velocity[0] - v_half).norm() < 1e-12 * v_half.norm(), "{}", sim.particles.velocity[0]);
+        assert!((sim.particles.position[0] - x).norm() < 1e-12 * x.norm(), "{} against {x}", sim.particles.position[0]);
+        assert_eq!(sim.timeline.as_ref().map(|t| t.kicked[0]), Some(shortened));
     }
 }
