@@ -205,26 +205,20 @@ where
         let t = self.timeline.as_ref().expect("inside a block");
         let half_tick = t.half_tick();
         let (p, domain) = (&self.particles, self.domain);
-        let shortened: Vec<_> = woken
+        let moved: Vec<_> = woken
             .par_iter()
             .map(|&j| {
-                let to = t.start[j] + t.end[j];
-                let dt = to as f64 * half_tick - t.kicked[j] as f64 * half_tick;
-                let dv = p.acceleration[j] * dt;
-                let mut x = p.position[j] + dv * ((2 * (t.tick - t.start[j])) as f64 * half_tick);
+                let kick = (t.start[j] + t.end[j]) as f64 * half_tick - t.kicked[j] as f64 * half_tick;
+                let since_start = (2 * (t.tick - t.start[j])) as f64 * half_tick;
+                let mut x = p.position[j] + p.acceleration[j] * kick * since_start;
                 domain.wrap(&mut x);
-                (to, x, p.velocity[j] + dv, p.internal_energy[j] + p.internal_energy_rate[j] * dt)
+                x
             })
             .collect();
-        let (p, t) = (&mut self.particles, self.timeline.as_mut().expect("inside a block"));
-        for (&j, (to, x, v, u)) in woken.iter().zip(shortened) {
-            p.position[j] = x;
-            p.velocity[j] = v;
-            if E::EVOLVES_ENERGY {
-                p.internal_energy[j] = u;
-            }
-            t.kicked[j] = to;
+        for (&j, x) in woken.iter().zip(moved) {
+            self.particles.position[j] = x;
         }
+        self.kick_to(woken, |t, j| t.start[j] + t.end[j]);
     }
 
     /// The bin of each of the `particles`' own criteria within a block of length
