@@ -371,6 +371,7 @@ mod tests {
         sim.shorten_steps(&[0]);
         let v_half = v0 + a * (0.5 * seconds(shortened));
         let x = x0 + v_half * seconds(drifted);
+        // Equal up to round-off: 1e-12 relative.
         assert!((sim.particles.velocity[0] - v_half).norm() < 1e-12 * v_half.norm(), "{}", sim.particles.velocity[0]);
         assert!((sim.particles.position[0] - x).norm() < 1e-12 * x.norm(), "{} against {x}", sim.particles.position[0]);
         assert_eq!(sim.timeline.as_ref().map(|t| t.kicked[0]), Some(shortened));
