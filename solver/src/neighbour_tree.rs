@@ -10,6 +10,8 @@
 //! a particle of the sparse outskirts), or be rebuilt whole with lists for all.
 //! The tree answers both halves in one walk: a node is opened when the distance
 //! from x_i to its box is below max(S h_i, the widest support in the node).
+//! Nearby particles share the walk: it is made once for their bounding box,
+//! and each then searches only the leaves it finds.
 //!
 //! [`NeighbourTree::build`] splits the particles at the median of the longer
 //! side of their box, down to leaves of `LEAF`; [`NeighbourTree::refit`]
@@ -57,6 +59,8 @@ pub struct NeighbourTree {
     leaves: usize,
     /// Particle index of each slot.
     order: Vec<u32>,
+    /// Leaf of each particle, by particle index.
+    leaf_of: Vec<u32>,
     /// Positions and supports S h_j in slot order, as of the last refit.
     positions: Vec<Vector2<f64>>,
     supports: Vec<f64>,
@@ -72,6 +76,10 @@ impl NeighbourTree {
         self.order.clear();
         self.order.extend(0..n as u32);
         split(&mut self.order, positions, self.leaves);
+        self.leaf_of.resize(n, 0);
+        for (slot, &j) in self.order.iter().enumerate() {
+            self.leaf_of[j as usize] = (slot / LEAF) as u32;
+        }
         self.refit(positions, h, support, domain);
     }
 
@@ -106,21 +114,45 @@ impl NeighbourTree {
         }
     }
 
+    /// The leaf that holds particle `i` (fixed by the last build).
+    pub fn leaf_of(&self, i: usize) -> u32 {
+        self.leaf_of[i]
+    }
+
+    /// Appends to `leaves`, in the walk's order, every leaf that the search of
+    /// [`Self::collect_pairs`] can open for a particle in the box `lo..hi`
+    /// with a radius up to `radius`: a node is opened when the gap between
+    /// its box and this one is below max(`radius`, its widest support), so one
+    /// walk serves a group of nearby particles (a group walk, as for the
+    /// particles of a node in GADGET-2; Springel 2005, section 4).
+    pub fn leaves_near(&self, lo: &Vector2<f64>, hi: &Vector2<f64>, radius: f64, leaves: &mut Vec<u32>) {
+        let mut visit = |slots: std::ops::Range<usize>| leaves.push((slots.start / LEAF) as u32);
+        if self.is_open() {
+            self.walk::<false>(lo, hi, |node| radius.max(node.reach), &mut visit);
+        } else {
+            self.walk::<true>(lo, hi, |node| radius.max(node.reach), &mut visit);
+        }
+    }
+
     /// Appends to `own` every particle j with r_ij < `radius` and r_ij^2 to
     /// `own_r2`, and to `extra` every j with `radius` <= r_ij < S h_j (h_j of
-    /// the last refit), each in the tree's order.
+    /// the last refit), each in the tree's order, searching the `leaves` that
+    /// [`Self::leaves_near`] gave for a box holding x and a radius at least
+    /// `radius`. Of those it searches the ones that a walk for x alone would
+    /// open, so the lists are the same, in the same order, as from that walk.
     pub fn collect_pairs(
         &self,
         x: &Vector2<f64>,
         radius: f64,
+        leaves: &[u32],
         own: &mut Vec<u32>,
         own_r2: &mut Vec<f64>,
         extra: &mut Vec<u32>,
     ) {
         if self.is_open() {
-            self.collect_pairs_in::<false>(x, radius, own, own_r2, extra);
+            self.collect_pairs_in::<false>(x, radius, leaves, own, own_r2, extra);
         } else {
-            self.collect_pairs_in::<true>(x, radius, own, own_r2, extra);
+            self.collect_pairs_in::<true>(x, radius, leaves, own, own_r2, extra);
         }
     }
 
@@ -129,34 +161,37 @@ impl NeighbourTree {
         &self,
         x: &Vector2<f64>,
         radius: f64,
+        leaves: &[u32],
         own: &mut Vec<u32>,
         own_r2: &mut Vec<f64>,
         extra: &mut Vec<u32>,
     ) {
         let r2_own = radius * radius;
-        self.walk::<PERIODIC>(
-            x,
-            |node| radius.max(node.reach),
-            |slots| {
-                // Every candidate is written and the counts advance only for
-                // those inside: no data-dependent branch.
-                let (mut own_j, mut own_d2, mut extra_j) = ([0u32; LEAF], [0.0; LEAF], [0u32; LEAF]);
-                let (mut kept, mut reached) = (0, 0);
-                for slot in slots {
-                    let r2 = self.separation::<PERIODIC>(x, &self.positions[slot]).norm_squared();
-                    let reach = self.supports[slot];
-                    let j = self.order[slot];
-                    own_j[kept] = j;
-                    own_d2[kept] = r2;
-                    extra_j[reached] = j;
-                    kept += usize::from(r2 < r2_own);
-                    reached += usize::from((r2 >= r2_own) & (r2 < reach * reach));
-                }
-                own.extend_from_slice(&own_j[..kept]);
-                own_r2.extend_from_slice(&own_d2[..kept]);
-                extra.extend_from_slice(&extra_j[..reached]);
-            },
-        );
+        for &l in leaves {
+            let node = &self.nodes[self.leaves + l as usize];
+            let open = radius.max(node.reach);
+            if self.gap_squared::<PERIODIC>(x, x, node) >= open * open {
+                continue;
+            }
+            let slots = l as usize * LEAF..((l as usize + 1) * LEAF).min(self.order.len());
+            // Every candidate is written and the counts advance only for
+            // those inside: no data-dependent branch.
+            let (mut own_j, mut own_d2, mut extra_j) = ([0u32; LEAF], [0.0; LEAF], [0u32; LEAF]);
+            let (mut kept, mut reached) = (0, 0);
+            for slot in slots {
+                let r2 = self.separation::<PERIODIC>(x, &self.positions[slot]).norm_squared();
+                let reach = self.supports[slot];
+                let j = self.order[slot];
+                own_j[kept] = j;
+                own_d2[kept] = r2;
+                extra_j[reached] = j;
+                kept += usize::from(r2 < r2_own);
+                reached += usize::from((r2 >= r2_own) & (r2 < reach * reach));
+            }
+            own.extend_from_slice(&own_j[..kept]);
+            own_r2.extend_from_slice(&own_d2[..kept]);
+            extra.extend_from_slice(&extra_j[..reached]);
+        }
     }
 
     /// Number of particles with |x - x_j| < radius (positions of the last refit).
@@ -173,6 +208,7 @@ impl NeighbourTree {
         let mut count = 0;
         self.walk::<PERIODIC>(
             x,
+            x,
             |_| radius,
             |slots| {
                 for xj in &self.positions[slots] {
@@ -188,18 +224,20 @@ impl NeighbourTree {
     }
 
     /// Calls `leaf(slots)` for every leaf whose box, and every ancestor's,
-    /// lies closer to x than `opening(node)`, depth first, lower half first.
+    /// lies closer to the box `lo..hi` (a point when they are equal) than
+    /// `opening(node)`, depth first, lower half first.
     #[inline]
     fn walk<const PERIODIC: bool>(
         &self,
-        x: &Vector2<f64>,
+        lo: &Vector2<f64>,
+        hi: &Vector2<f64>,
         opening: impl Fn(&Node) -> f64,
         mut leaf: impl FnMut(std::ops::Range<usize>),
     ) {
         let opens = |k: usize| {
             let node = &self.nodes[k];
             let open = opening(node);
-            self.gap_squared::<PERIODIC>(x, node) < open * open
+            self.gap_squared::<PERIODIC>(lo, hi, node) < open * open
         };
         if !opens(1) {
             return;
@@ -248,12 +286,12 @@ impl NeighbourTree {
         }
     }
 
-    /// Square of a lower bound on the distance from x to any point of the
-    /// node's box (the minimum image on periodic axes); infinite when empty.
+    /// Square of a lower bound on the distance from any point of the box
+    /// `lo..hi` to any point of the node's box (the minimum image on periodic
+    /// axes); infinite when the node is empty.
     #[inline]
-    fn gap_squared<const PERIODIC: bool>(&self, x: &Vector2<f64>, node: &Node) -> f64 {
-        let (lo, hi) = (&node.lo, &node.hi);
-        if lo.x > hi.x {
+    fn gap_squared<const PERIODIC: bool>(&self, lo: &Vector2<f64>, hi: &Vector2<f64>, node: &Node) -> f64 {
+        if node.lo.x > node.hi.x {
             return f64::INFINITY;
         }
         let domain = self.domain.as_ref().expect("tree searched before refit");
@@ -261,13 +299,13 @@ impl NeighbourTree {
         for axis in 0..2 {
             let gap = if PERIODIC && domain.periodic[axis] {
                 // The minimum-image distance is 1-Lipschitz: at least the
-                // distance to the box centre less the half-width. Both lie in
-                // the box, so one period folds the distance.
+                // distance between the box centres less the half-widths. Both
+                // centres lie in the domain, so one period folds the distance.
                 let period = domain.size(axis);
-                let d = (x[axis] - 0.5 * (lo[axis] + hi[axis])).abs();
-                d.min(period - d) - 0.5 * (hi[axis] - lo[axis])
+                let d = (0.5 * (lo[axis] + hi[axis]) - 0.5 * (node.lo[axis] + node.hi[axis])).abs();
+                d.min(period - d) - 0.5 * (node.hi[axis] - node.lo[axis]) - 0.5 * (hi[axis] - lo[axis])
             } else {
-                (lo[axis] - x[axis]).max(x[axis] - hi[axis])
+                (node.lo[axis] - hi[axis]).max(lo[axis] - node.hi[axis])
             };
             let gap = gap.max(0.0);
             gap2 += gap * gap;
@@ -315,7 +353,8 @@ mod tests {
     /// Every pair r_ij < S max(h_i, h_j) by brute force, against the tree, with
     /// smoothing lengths spread over a factor 20, in a periodic and an open
     /// box, before and after the particles move (the split of the first
-    /// positions refitted to the second).
+    /// positions refitted to the second), each from the walk of a particle
+    /// alone and from that of a group of two.
     #[test]
     fn pairs_match_brute_force() {
         for domain in [Domain::periodic_box([0.0, 0.0], [1.0, 1.0]), Domain::open_box([0.0, 0.0], [1.0, 1.0])] {
@@ -333,18 +372,26 @@ mod tests {
                     tree.refit(&positions, &h, 2.0, &domain);
                 }
                 for i in (0..n).step_by(7) {
-                    let (mut own, mut own_r2, mut extra) = (Vec::new(), Vec::new(), Vec::new());
-                    tree.collect_pairs(&positions[i], 2.0 * h[i], &mut own, &mut own_r2, &mut extra);
-                    let mut own: Vec<usize> = own.into_iter().map(|j| j as usize).collect();
-                    let mut extra: Vec<usize> = extra.into_iter().map(|j| j as usize).collect();
-                    own.sort_unstable();
-                    extra.sort_unstable();
                     let r = |j: usize| domain.separation(&positions[i], &positions[j]).norm();
                     let expected_own: Vec<usize> = (0..n).filter(|&j| r(j) < 2.0 * h[i]).collect();
                     let expected_extra: Vec<usize> =
                         (0..n).filter(|&j| r(j) >= 2.0 * h[i] && r(j) < 2.0 * h[j]).collect();
-                    assert_eq!(own, expected_own, "own neighbours of {i}, moved {moved}");
-                    assert_eq!(extra, expected_extra, "reaching neighbours of {i}, moved {moved}");
+                    // The walk for i alone, and one for a group: i and the
+                    // next particle, whose box may be wide and support larger.
+                    let (x, y) = (positions[i], positions[(i + 1) % n]);
+                    let groups = [(x, x, 2.0 * h[i]), (x.inf(&y), x.sup(&y), 2.0 * h[i].max(h[(i + 1) % n]))];
+                    for (lo, hi, radius) in groups {
+                        let mut leaves = Vec::new();
+                        tree.leaves_near(&lo, &hi, radius, &mut leaves);
+                        let (mut own, mut own_r2, mut extra) = (Vec::new(), Vec::new(), Vec::new());
+                        tree.collect_pairs(&x, 2.0 * h[i], &leaves, &mut own, &mut own_r2, &mut extra);
+                        let mut own: Vec<usize> = own.into_iter().map(|j| j as usize).collect();
+                        let mut extra: Vec<usize> = extra.into_iter().map(|j| j as usize).collect();
+                        own.sort_unstable();
+                        extra.sort_unstable();
+                        assert_eq!(own, expected_own, "own neighbours of {i}, moved {moved}, box {lo}..{hi}");
+                        assert_eq!(extra, expected_extra, "reaching neighbours of {i}, moved {moved}, box {lo}..{hi}");
+                    }
                     let within = (0..n).filter(|&j| r(j) < 0.05).count();
                     assert_eq!(tree.count_within(&positions[i], 0.05), within as u32);
                 }

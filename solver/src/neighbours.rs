@@ -355,6 +355,46 @@ fn append_inside(
     r2.truncate(base_r2 + kept);
 }
 
+/// The leaves of the tree near each of a few particles, from one walk per
+/// group of them that shares a leaf: the walk for the group's bounding box
+/// and widest support S h_i.
+struct LeavesNear {
+    /// `leaves[ranges[g].clone()]` are the leaves near group g.
+    leaves: Vec<u32>,
+    ranges: Vec<std::ops::Range<usize>>,
+    /// Group of each particle, in the order given.
+    group: Vec<u32>,
+}
+
+impl LeavesNear {
+    fn of_groups(members: &[usize], tree: &NeighbourTree, positions: &[Vector2<f64>], h: &[f64], support: f64) -> Self {
+        let mut by_leaf: Vec<(u32, u32)> =
+            members.iter().enumerate().map(|(k, &i)| (tree.leaf_of(i), k as u32)).collect();
+        by_leaf.sort_unstable();
+        let mut near = LeavesNear { leaves: Vec::new(), ranges: Vec::new(), group: vec![0; members.len()] };
+        for group in by_leaf.chunk_by(|a, b| a.0 == b.0) {
+            let (mut lo, mut hi) = (Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY));
+            let mut radius: f64 = 0.0;
+            for &(_, k) in group {
+                let i = members[k as usize];
+                lo = lo.inf(&positions[i]);
+                hi = hi.sup(&positions[i]);
+                radius = radius.max(support * h[i]);
+                near.group[k as usize] = near.ranges.len() as u32;
+            }
+            let first = near.leaves.len();
+            tree.leaves_near(&lo, &hi, radius, &mut near.leaves);
+            near.ranges.push(first..near.leaves.len());
+        }
+        near
+    }
+
+    /// The leaves near the k-th particle.
+    fn of(&self, k: usize) -> &[u32] {
+        &self.leaves[self.ranges[self.group[k] as usize].clone()]
+    }
+}
+
 /// Compressed neighbour lists (see the module documentation).
 #[derive(Debug, Default)]
 pub struct NeighbourLists {
@@ -489,7 +529,8 @@ impl NeighbourLists {
     /// own(i) holds the same particles as [`Self::build`] would give (in the
     /// tree's order), extra(i) the same in the same order; every other
     /// particle's lists are empty. `positions` and `h` must be those of the
-    /// tree's last refit.
+    /// tree's last refit. The active particles of a chunk that share a leaf
+    /// of the tree share one walk ([`NeighbourTree::leaves_near`]).
     pub fn build_active(
         &mut self,
         active: &[usize],
@@ -506,7 +547,9 @@ impl NeighbourLists {
             let particles = c * CHUNK..((c + 1) * CHUNK).min(n);
             let first = active.partition_point(|&i| i < particles.start);
             let end = active.partition_point(|&i| i < particles.end);
-            let mut listed = active[first..end].iter().peekable();
+            let members = &active[first..end];
+            let near = LeavesNear::of_groups(members, tree, positions, h, support);
+            let mut listed = members.iter().enumerate().peekable();
             let mut reaching = Vec::new();
             let ChunkLists { start, own, r2, pairs } = chunk;
             start.clear();
@@ -515,9 +558,9 @@ impl NeighbourLists {
             r2.clear();
             pairs.clear();
             for i in particles {
-                if listed.next_if_eq(&&i).is_some() {
+                if let Some((k, _)) = listed.next_if(|&(_, &j)| j == i) {
                     reaching.clear();
-                    tree.collect_pairs(&positions[i], support * h[i], own, r2, &mut reaching);
+                    tree.collect_pairs(&positions[i], support * h[i], near.of(k), own, r2, &mut reaching);
                     reaching.sort_unstable();
                     pairs.extend(reaching.iter().map(|&j| (i as u32, j)));
                 }
