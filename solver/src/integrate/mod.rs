@@ -40,8 +40,12 @@ use serde::{Deserialize, Serialize};
 /// active). With the tree (commit 6f7ef42; the interval 29.9 to 37.4 Myr of
 /// the same scene, resumed from a checkpoint, one thread, two fractions side
 /// by side) 4 against 3 took 22.6 and 22.8 s, 4 against 6 23.4 and 23.0 s, 3
-/// against 6 24.0 and 23.8 s: no difference above the noise.
-const ACTIVE_SEARCH_FRACTION: usize = 4;
+/// against 6 24.0 and 23.8 s: no difference above the noise. With the group
+/// walk of commit 5bf7de9 (the interval 134.6 to 142.1 Myr, resumed, one
+/// thread, two thresholds side by side): 4 against 2 took 47.9 and 44.3 s,
+/// 2 against 1 44.5 and 51.8 s; as fractions of active particles, 0.4 against
+/// 0.67 43.3 and 42.8 s, 0.5 against 0.8 42.6 and 43.6 s.
+const ACTIVE_SEARCH_FRACTION: usize = 2;
 
 /// Time-step parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
