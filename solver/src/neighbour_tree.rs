@@ -123,8 +123,8 @@ impl NeighbourTree {
     /// [`Self::collect_pairs`] can open for a particle in the box `lo..hi`
     /// with a radius up to `radius`: a node is opened when the gap between
     /// its box and this one is below max(`radius`, its widest support), so one
-    /// walk serves a group of nearby particles (a group walk, as for the
-    /// particles of a node in GADGET-2; Springel 2005, section 4).
+    /// walk serves a group of nearby particles (the shared walk of Barnes
+    /// 1990, J. Comput. Phys. 87, 161).
     pub fn leaves_near(&self, lo: &Vector2<f64>, hi: &Vector2<f64>, radius: f64, leaves: &mut Vec<u32>) {
         let mut visit = |slots: std::ops::Range<usize>| leaves.push((slots.start / LEAF) as u32);
         if self.is_open() {
