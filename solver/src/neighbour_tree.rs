@@ -174,23 +174,36 @@ impl NeighbourTree {
                 continue;
             }
             let slots = l as usize * LEAF..((l as usize + 1) * LEAF).min(self.order.len());
-            // Every candidate is written and the counts advance only for
-            // those inside: no data-dependent branch.
-            let (mut own_j, mut own_d2, mut extra_j) = ([0u32; LEAF], [0.0; LEAF], [0u32; LEAF]);
-            let (mut kept, mut reached) = (0, 0);
-            for slot in slots {
-                let r2 = self.separation::<PERIODIC>(x, &self.positions[slot]).norm_squared();
-                let reach = self.supports[slot];
-                let j = self.order[slot];
-                own_j[kept] = j;
-                own_d2[kept] = r2;
-                extra_j[reached] = j;
-                kept += usize::from(r2 < r2_own);
-                reached += usize::from((r2 >= r2_own) & (r2 < reach * reach));
+            // The separations of the whole leaf first, in a loop without
+            // branches, then a bit per candidate for each list; the kept
+            // ones are appended in slot order.
+            let mut r2 = [f64::INFINITY; LEAF];
+            let mut reach2 = [0.0; LEAF];
+            for ((r2, reach2), (xj, &reach)) in r2
+                .iter_mut()
+                .zip(&mut reach2)
+                .zip(self.positions[slots.clone()].iter().zip(&self.supports[slots.clone()]))
+            {
+                *r2 = self.separation::<PERIODIC>(x, xj).norm_squared();
+                *reach2 = reach * reach;
             }
-            own.extend_from_slice(&own_j[..kept]);
-            own_r2.extend_from_slice(&own_d2[..kept]);
-            extra.extend_from_slice(&extra_j[..reached]);
+            let (mut own_bits, mut extra_bits) = (0u32, 0u32);
+            for (k, (&r2, &reach2)) in r2.iter().zip(&reach2).enumerate() {
+                own_bits |= u32::from(r2 < r2_own) << k;
+                extra_bits |= u32::from((r2 >= r2_own) & (r2 < reach2)) << k;
+            }
+            let members = &self.order[slots];
+            while own_bits != 0 {
+                let k = own_bits.trailing_zeros() as usize;
+                own.push(members[k]);
+                own_r2.push(r2[k]);
+                own_bits &= own_bits - 1;
+            }
+            while extra_bits != 0 {
+                let k = extra_bits.trailing_zeros() as usize;
+                extra.push(members[k]);
+                extra_bits &= extra_bits - 1;
+            }
         }
     }
 
