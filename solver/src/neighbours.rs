@@ -567,7 +567,50 @@ impl NeighbourLists {
                 start.push(own.len() as u32);
             }
         });
-        self.assemble_extra(n);
+        self.assemble_extra_by_chunk(n);
+    }
+
+    /// The extra lists from the chunks' pairs (list, entry) when each chunk's
+    /// pairs are the lists of its own particles, in order (as
+    /// [`Self::build_active`] leaves them): each chunk copies its part in
+    /// parallel, where [`Self::assemble_extra`] sorts all pairs by list.
+    fn assemble_extra_by_chunk(&mut self, n: usize) {
+        let mut offsets = Vec::with_capacity(self.chunks.len());
+        let mut total = 0;
+        for chunk in &self.chunks {
+            offsets.push(total);
+            total += chunk.pairs.len();
+        }
+        self.extra.clear();
+        self.extra.resize(total, 0);
+        self.extra_start.clear();
+        self.extra_start.resize(n + 1, 0);
+        self.extra_start[n] = total as u32;
+        let mut parts = Vec::with_capacity(self.chunks.len());
+        let mut rest = &mut self.extra[..];
+        for chunk in &self.chunks {
+            let (part, tail) = rest.split_at_mut(chunk.pairs.len());
+            parts.push(part);
+            rest = tail;
+        }
+        self.chunks
+            .par_iter()
+            .zip(parts)
+            .zip(self.extra_start[..n].par_chunks_mut(CHUNK))
+            .zip(offsets)
+            .enumerate()
+            .for_each(|(c, (((chunk, part), starts), offset))| {
+                let mut pairs = chunk.pairs.iter().zip(part.iter_mut()).peekable();
+                let mut entry = offset;
+                for (k, start) in starts.iter_mut().enumerate() {
+                    let i = (c * CHUNK + k) as u32;
+                    *start = entry as u32;
+                    while let Some(((_, j), slot)) = pairs.next_if(|((list, _), _)| *list == i) {
+                        *slot = *j;
+                        entry += 1;
+                    }
+                }
+            });
     }
 
     /// The extra lists from the chunks' pairs (list, entry), in chunk order.
