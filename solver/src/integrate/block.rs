@@ -134,8 +134,7 @@ where
             self.time =
                 if next == TICKS { start_time + base } else { start_time + next as f64 * (base / TICKS as f64) };
             self.check_in_domain()?;
-            self.hydro_forces(0.0)?;
-            let active = self.timeline.as_ref().expect("set above").active();
+            let active = self.hydro_forces(0.0)?.expect("individual steps");
             self.kick_to(&active, |t, _| 2 * t.tick);
             if E::EVOLVES_ENERGY {
                 self.apply_internal_energy(Active::Only(&active));
@@ -149,7 +148,7 @@ where
             for (bin, &count) in by_bin.iter().enumerate().filter(|(_, &c)| c > 0) {
                 self.count_updates(bin as u8, count);
             }
-            self.check_finite()?;
+            self.check_finite(Active::Only(&active))?;
             if next == TICKS {
                 break;
             }
@@ -255,33 +254,35 @@ where
     fn limited_bins(&self, wanted: &[u8], particles: &[usize], bin: &[u8]) -> (Vec<u8>, Vec<(usize, u64)>) {
         let timeline = self.timeline.as_ref();
         let tick = timeline.map_or(0, |t| t.tick);
-        let mut wanted_by_index = vec![None; self.particles.len()];
+        // Each particle's bin for its neighbours: `wanted` for the `particles`,
+        // `bin` with the flag CONTINUING for the rest.
+        const CONTINUING: u8 = 0x80;
+        let mut neighbour_bin: Vec<u8> = bin.par_iter().map(|&b| b | CONTINUING).collect();
         for (&i, &w) in particles.iter().zip(wanted) {
-            wanted_by_index[i] = Some(w);
+            neighbour_bin[i] = w;
         }
         let lists = &self.lists;
         let choices: Vec<(u8, Vec<(usize, u64)>)> = particles
             .par_iter()
             .zip(wanted)
             .map(|(&i, &w)| {
-                let (mut shortest, mut longest_continuing) = (None, u8::MAX);
-                for j in lists.all(i) {
-                    let b = match wanted_by_index[j] {
-                        Some(wanted_j) => wanted_j,
-                        None => {
-                            longest_continuing = longest_continuing.min(bin[j]);
-                            bin[j]
-                        }
-                    };
-                    shortest = shortest.max(Some(b));
+                // The shortest step among the neighbours, and the longest of those that continue.
+                let (mut shortest, mut longest_continuing) = (0, u8::MAX);
+                for part in [lists.own(i), lists.extra(i)] {
+                    for &j in part {
+                        let b = neighbour_bin[j as usize];
+                        shortest = shortest.max(b & !CONTINUING);
+                        longest_continuing =
+                            longest_continuing.min(if b & CONTINUING != 0 { b & !CONTINUING } else { u8::MAX });
+                    }
                 }
                 let last = timeline.map_or(w, |t| t.bin[i]);
-                let b = next_bin(w, last, tick, shortest);
+                let b = next_bin(w, last, tick, Some(shortest));
                 let wake = if longest_continuing != u8::MAX && b > longest_continuing + LIMITER_BINS {
                     let at = tick + length(b);
                     lists
                         .all(i)
-                        .filter(|&j| wanted_by_index[j].is_none() && b > bin[j] + LIMITER_BINS)
+                        .filter(|&j| neighbour_bin[j] & CONTINUING != 0 && b > bin[j] + LIMITER_BINS)
                         .map(|j| (j, at))
                         .collect()
                 } else {

@@ -161,7 +161,7 @@ where
         sim.apply_internal_energy(Active::All);
         sim.predicted_velocity.clone_from(&sim.particles.velocity);
         sim.forces(Active::All);
-        sim.check_finite()?;
+        sim.check_finite(Active::All)?;
         Ok(sim)
     }
 
@@ -219,7 +219,7 @@ where
         assert!(stepping.dt_max.is_some(), "test particles need the fixed step stepping.dt_max");
         let mut sim = Self::unstarted(particles, domain, model, NeighbourCountRule::default(), stepping, time, false)?;
         sim.external_forces();
-        sim.check_finite()?;
+        sim.check_finite(Active::All)?;
         Ok(sim)
     }
 
@@ -258,7 +258,7 @@ where
             sim.domain.wrap(p);
         }
         sim.check_in_domain()?;
-        sim.check_finite()?;
+        sim.check_finite(Active::All)?;
         Ok(sim)
     }
 
@@ -355,7 +355,7 @@ where
             self.apply_internal_energy(Active::All);
         }
         self.steps += 1;
-        self.check_finite()
+        self.check_finite(Active::All)
     }
 
     /// Counts `updates` particle updates in time bin `bin`.
@@ -388,18 +388,22 @@ where
     /// density, pressure from the predicted internal energy, and forces with the
     /// viscosity at the predicted velocity, for every particle (`half` is half the
     /// step) or, with individual steps, for the active ones (each predicted over the
-    /// time from its last kick).
-    fn hydro_forces(&mut self, half: f64) -> Result<(), RunError> {
+    /// time from its last kick). Returns the active particles, in their order
+    /// after any re-sort, with individual steps.
+    fn hydro_forces(&mut self, half: f64) -> Result<Option<Vec<usize>>, RunError> {
         let rule = self.smoothing;
-        let p = &mut self.particles;
-        let timeline = &self.timeline;
-        p.h.par_iter_mut().zip(p.neighbour_count.par_iter()).enumerate().for_each(|(i, (h, &n))| {
-            if timeline.as_ref().is_none_or(|t| t.is_active(i)) {
-                *h = rule.adapt(*h, n);
-            }
-        });
-        let n = self.particles.len();
         let mut active_indices = self.timeline.as_ref().map(block::Timeline::active);
+        let p = &mut self.particles;
+        match &active_indices {
+            Some(active) => {
+                let adapted: Vec<f64> = active.par_iter().map(|&i| rule.adapt(p.h[i], p.neighbour_count[i])).collect();
+                for (&i, h) in active.iter().zip(adapted) {
+                    p.h[i] = h;
+                }
+            }
+            None => p.h.par_iter_mut().zip(p.neighbour_count.par_iter()).for_each(|(h, &n)| *h = rule.adapt(*h, n)),
+        }
+        let n = self.particles.len();
         match &active_indices {
             Some(indices) if indices.len() * ACTIVE_SEARCH_FRACTION < n => self.update_active_neighbours(indices)?,
             _ => {
@@ -435,7 +439,7 @@ where
         }
         apply_equation_of_state(&mut self.particles, &self.predicted_energy, self.model.eos, active);
         self.forces(active);
-        Ok(())
+        Ok(active_indices)
     }
 
     /// The shear switch (when the viscosity has one, from the predicted
@@ -585,8 +589,11 @@ where
         }
     }
 
-    /// The first non-finite field of the first offending particle, if any.
-    fn check_finite(&self) -> Result<(), RunError> {
+    /// The first non-finite field of the first offending particle, if any,
+    /// looking at every field of the `checked` particles and at the position
+    /// of every particle: with individual steps only the active particles'
+    /// other fields change.
+    fn check_finite(&self, checked: Active<'_>) -> Result<(), RunError> {
         let p = &self.particles;
         let vector_ok = |v: &Vector2<f64>| v.x.is_finite() & v.y.is_finite();
         let fields = |i: usize| -> [(&'static str, bool); 7] {
@@ -600,7 +607,16 @@ where
                 ("internal energy", p.internal_energy[i].is_finite()),
             ]
         };
-        match first_failing(p.len(), |i| fields(i).iter().fold(true, |all, &(_, ok)| all & ok)) {
+        let particle_ok = |i: usize| fields(i).iter().fold(true, |all, &(_, ok)| all & ok);
+        let failing = match checked {
+            Active::All => first_failing(p.len(), particle_ok),
+            Active::Only(indices) => {
+                let moved = first_failing(p.len(), |i| vector_ok(&p.position[i]));
+                let updated = first_failing(indices.len(), |k| particle_ok(indices[k])).map(|k| indices[k]);
+                moved.into_iter().chain(updated).min()
+            }
+        };
+        match failing {
             Some(i) => {
                 let field = fields(i).iter().find(|(_, ok)| !ok).map_or("", |&(field, _)| field);
                 Err(RunError::NonFinite { id: p.id[i], field, time: self.time })
