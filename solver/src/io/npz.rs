@@ -7,7 +7,7 @@
 //! version 1.0 with little-endian data in C order.
 
 use std::fs::{self, File};
-use std::io::{self, BufWriter, Read, Write};
+use std::io::{self, BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use zip::write::SimpleFileOptions;
@@ -29,17 +29,50 @@ const CHUNK_BYTES: usize = 64 * 1024;
 /// renamed to its final path by [`NpzWriter::finish`], so a crash never
 /// leaves a truncated file under the final name.
 pub struct NpzWriter {
-    zip: ZipWriter<BufWriter<File>>,
+    zip: ZipWriter<ArchiveFile>,
     tmp_path: PathBuf,
     path: PathBuf,
+}
+
+/// The archive's temporary file. After its first failed write (a full disk) it
+/// takes every later write without writing: the archive is abandoned, and the
+/// zip writer, dropped after the error, then closes it quietly.
+struct ArchiveFile {
+    file: BufWriter<File>,
+    failed: bool,
+}
+
+impl Write for ArchiveFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if self.failed {
+            return Ok(buf.len());
+        }
+        self.file.write(buf).inspect_err(|_| self.failed = true)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        if self.failed {
+            return Ok(());
+        }
+        self.file.flush().inspect_err(|_| self.failed = true)
+    }
+}
+
+impl Seek for ArchiveFile {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        if self.failed {
+            return self.file.get_mut().seek(pos);
+        }
+        self.file.seek(pos).inspect_err(|_| self.failed = true)
+    }
 }
 
 impl NpzWriter {
     /// Starts a new archive that will end up at `path` once finished.
     pub fn create(path: &Path) -> io::Result<Self> {
         let tmp_path = path.with_extension("npz.tmp");
-        let file = File::create(&tmp_path)?;
-        Ok(Self { zip: ZipWriter::new(BufWriter::new(file)), tmp_path, path: path.to_path_buf() })
+        let file = ArchiveFile { file: BufWriter::new(File::create(&tmp_path)?), failed: false };
+        Ok(Self { zip: ZipWriter::new(file), tmp_path, path: path.to_path_buf() })
     }
 
     /// Little-endian float64 array ('<f8'), C order; `shape` product must
@@ -63,7 +96,11 @@ impl NpzWriter {
     /// The data is synced to disk before the temporary file is renamed to
     /// the final path.
     pub fn finish(self) -> io::Result<()> {
-        let file = self.zip.finish()?.into_inner().map_err(|e| e.into_error())?;
+        let archive = self.zip.finish()?;
+        if archive.failed {
+            return Err(io::Error::other("an earlier write failed"));
+        }
+        let file = archive.file.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
         drop(file);
         fs::rename(&self.tmp_path, &self.path)
@@ -112,8 +149,9 @@ impl NpzWriter {
 
 /// Reads array `name` of an `.npz` archive as little-endian float64 in C order
 /// (the layout [`NpzWriter::add_f64`] writes): its shape and its values. Any
-/// other element type, Fortran order or a truncated entry is an
-/// [`io::ErrorKind::InvalidData`] error naming the file and the array.
+/// other element type, Fortran order, a truncated entry or one whose checksum
+/// fails is an error naming the file and the array; a missing array is
+/// [`io::ErrorKind::NotFound`].
 pub fn read_f64(path: &Path, name: &str) -> io::Result<(Vec<usize>, Vec<f64>)> {
     let (shape, data) = read_array(path, name, "<f8")?;
     Ok((shape, data.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect()))
@@ -125,6 +163,21 @@ pub fn read_u64(path: &Path, name: &str) -> io::Result<(Vec<usize>, Vec<u64>)> {
     Ok((shape, data.chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes"))).collect()))
 }
 
+/// The names of the arrays in an `.npz` archive, in archive order.
+pub fn array_names(path: &Path) -> io::Result<Vec<String>> {
+    let file =
+        File::open(path).map_err(|e| io::Error::new(e.kind(), format!("cannot open {}: {e}", path.display())))?;
+    let archive = zip::ZipArchive::new(file)
+        .map_err(|e| io::Error::other(format!("{}: not an npz archive: {e}", path.display())))?;
+    archive
+        .file_names()
+        .map(|name| {
+            let name = name.map_err(|e| io::Error::other(format!("{}: unreadable array name: {e}", path.display())))?;
+            Ok(name.strip_suffix(".npy").unwrap_or(name.as_ref()).to_string())
+        })
+        .collect()
+}
+
 /// The shape and raw C-order data of an 8-byte-element array of type `descr`.
 fn read_array(path: &Path, name: &str, descr: &str) -> io::Result<(Vec<usize>, Vec<u8>)> {
     let bad =
@@ -133,9 +186,14 @@ fn read_array(path: &Path, name: &str, descr: &str) -> io::Result<(Vec<usize>, V
         File::open(path).map_err(|e| io::Error::new(e.kind(), format!("cannot open {}: {e}", path.display())))?;
     let mut archive = zip::ZipArchive::new(file)
         .map_err(|e| io::Error::other(format!("{}: not an npz archive: {e}", path.display())))?;
-    let mut entry = archive.by_name(&format!("{name}.npy")).map_err(|_| bad("is missing"))?;
+    let mut entry = archive.by_name(&format!("{name}.npy")).map_err(|e| match e {
+        zip::result::ZipError::FileNotFound => {
+            io::Error::new(io::ErrorKind::NotFound, format!("{}: array '{name}' is missing", path.display()))
+        }
+        e => bad(&format!("cannot be read: {e}")),
+    })?;
     let mut bytes = Vec::new();
-    entry.read_to_end(&mut bytes)?;
+    entry.read_to_end(&mut bytes).map_err(|e| bad(&format!("cannot be read: {e}")))?;
     if bytes.len() < 10 || &bytes[..6] != NPY_MAGIC || bytes[6] != 1 {
         return Err(bad("is not a NumPy version 1 array"));
     }
@@ -152,9 +210,9 @@ fn read_array(path: &Path, name: &str, descr: &str) -> io::Result<(Vec<usize>, V
         .filter(|d| !d.is_empty())
         .map(|d| d.parse::<usize>().map_err(|_| bad(&format!("has a bad shape ({tuple})"))))
         .collect::<io::Result<Vec<usize>>>()?;
-    let count: usize = shape.iter().product();
+    let bytes_wanted = shape.iter().try_fold(8usize, |acc, &dim| acc.checked_mul(dim));
     let data = bytes.split_off(header_len);
-    if data.len() != 8 * count {
+    if bytes_wanted != Some(data.len()) {
         return Err(bad(&format!("holds {} bytes for shape {shape:?}", data.len())));
     }
     Ok((shape, data))

@@ -1,10 +1,12 @@
 //! The run's output folder: `used_scene.toml`, `snapshot_NNNN.npz`, `conserved.csv`,
 //! `checkpoint.npz` (the whole state at the last snapshot, from which
 //! `feather run --resume` continues) and, when a run stops on an error,
-//! `last_good.npz`. Every `.npz` is written under a temporary name and renamed, so
-//! a killed run never leaves a half-written one.
+//! `last_good.npz`. Every `.npz`, the scene and a rewritten `conserved.csv` are
+//! written under a temporary name and renamed, so a killed run never leaves a
+//! half-written one; rows are appended to `conserved.csv` whole, and a resume
+//! drops a row cut short. Every error names the file it concerns.
 
-use super::npz::{read_f64, read_u64, NpzWriter};
+use super::npz::{array_names, read_f64, read_u64, NpzWriter};
 use crate::diagnostics::Totals;
 use crate::particles::Particles;
 use std::fs::File;
@@ -15,6 +17,9 @@ use std::path::{Path, PathBuf};
 /// `dt_criterion` is what the time-step criterion allowed there (larger when the
 /// step was cut short to land on a snapshot or the end).
 pub const SERIES_HEADER: &str = "time,step,dt,mass,kinetic_energy,internal_energy,potential_energy,total_energy,momentum_x,momentum_y,angular_momentum,dt_criterion";
+
+/// Columns of `conserved.csv`.
+const SERIES_COLUMNS: usize = 12;
 
 /// Writes a run's files as it goes; every file is complete on disk when its
 /// write call returns, so nothing is lost if the run is killed.
@@ -29,17 +34,18 @@ pub struct RunOutput {
 impl RunOutput {
     /// Creates the folder and writes the resolved scene.
     pub fn create(dir: &Path, resolved_scene: &str, with_energy: bool) -> std::io::Result<Self> {
-        std::fs::create_dir_all(dir)?;
-        std::fs::write(dir.join("used_scene.toml"), resolved_scene)?;
-        let mut series = BufWriter::new(File::create(dir.join("conserved.csv"))?);
-        writeln!(series, "{SERIES_HEADER}")?;
-        series.flush()?;
+        std::fs::create_dir_all(dir).map_err(about(dir))?;
+        write_atomically(&dir.join("used_scene.toml"), resolved_scene)?;
+        let path = dir.join("conserved.csv");
+        let mut series = BufWriter::new(File::create(&path).map_err(about(&path))?);
+        writeln!(series, "{SERIES_HEADER}").and_then(|_| series.flush()).map_err(about(&path))?;
         Ok(Self { dir: dir.to_path_buf(), series, snapshots: 0, with_energy })
     }
 
     /// Reopens the folder of an interrupted run at its checkpoint: writes the new
     /// resolved scene, keeps the rows of `conserved.csv` up to step `step` and
-    /// appends after them; the next snapshot is number `snapshots`.
+    /// appends after them (a last row without its newline was cut short by a
+    /// kill and is dropped); the next snapshot is number `snapshots`.
     pub fn resume(
         dir: &Path,
         resolved_scene: &str,
@@ -47,22 +53,21 @@ impl RunOutput {
         step: u64,
         snapshots: usize,
     ) -> std::io::Result<Self> {
-        std::fs::write(dir.join("used_scene.toml"), resolved_scene)?;
+        write_atomically(&dir.join("used_scene.toml"), resolved_scene)?;
         let path = dir.join("conserved.csv");
-        let old = std::fs::read_to_string(&path)?;
+        let old = std::fs::read_to_string(&path).map_err(about(&path))?;
         let mut kept = format!("{SERIES_HEADER}\n");
-        for line in old.lines().skip(1) {
-            match line.split(',').nth(1).and_then(|s| s.parse::<u64>().ok()) {
-                Some(row_step) if row_step <= step => {
-                    kept.push_str(line);
-                    kept.push('\n');
-                }
+        let whole_rows = old.split_inclusive('\n').skip(1).filter(|row| row.ends_with('\n'));
+        for row in whole_rows {
+            let fields: Vec<&str> = row.trim_end().split(',').collect();
+            match fields.get(1).and_then(|s| s.parse::<u64>().ok()) {
+                Some(row_step) if row_step <= step && fields.len() == SERIES_COLUMNS => kept.push_str(row),
                 _ => break,
             }
         }
-        std::fs::write(&path, kept)?;
-        let series = BufWriter::new(std::fs::OpenOptions::new().append(true).open(&path)?);
-        Ok(Self { dir: dir.to_path_buf(), series, snapshots, with_energy })
+        write_atomically(&path, &kept)?;
+        let file = std::fs::OpenOptions::new().append(true).open(&path).map_err(about(&path))?;
+        Ok(Self { dir: dir.to_path_buf(), series: BufWriter::new(file), snapshots, with_energy })
     }
 
     pub fn dir(&self) -> &Path {
@@ -76,9 +81,8 @@ impl RunOutput {
 
     /// Appends one row to `conserved.csv` and flushes it.
     pub fn write_totals(&mut self, t: &Totals, step: u64, dt: f64, dt_criterion: f64) -> std::io::Result<()> {
-        writeln!(
-            self.series,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+        let row = format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
             t.time,
             step,
             dt,
@@ -91,8 +95,9 @@ impl RunOutput {
             t.momentum_y,
             t.angular_momentum,
             dt_criterion
-        )?;
-        self.series.flush()
+        );
+        let path = self.dir.join("conserved.csv");
+        self.series.write_all(row.as_bytes()).and_then(|_| self.series.flush()).map_err(about(&path))
     }
 
     /// Writes the next `snapshot_NNNN.npz` and returns its path.
@@ -170,15 +175,31 @@ fn flat(v: &[nalgebra::Vector2<f64>]) -> Vec<f64> {
     v.iter().flat_map(|x| [x.x, x.y]).collect()
 }
 
-/// Writes an archive under `<path>.partial` and renames it to `path` when complete.
+/// Writes an archive (the writer itself goes through a temporary name); an error
+/// names `path`.
 fn atomically(path: &Path, fill: impl FnOnce(&mut NpzWriter) -> std::io::Result<()>) -> std::io::Result<()> {
+    let mut npz = NpzWriter::create(path).map_err(about(path))?;
+    fill(&mut npz).map_err(about(path))?;
+    npz.finish().map_err(about(path))
+}
+
+/// Writes a text file under `<path>.partial`, syncs it and renames it to `path`.
+fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
     let mut partial = path.as_os_str().to_owned();
     partial.push(".partial");
     let partial = PathBuf::from(partial);
-    let mut npz = NpzWriter::create(&partial)?;
-    fill(&mut npz)?;
-    npz.finish()?;
-    std::fs::rename(&partial, path)
+    let write = || -> std::io::Result<()> {
+        let mut file = File::create(&partial)?;
+        file.write_all(text.as_bytes())?;
+        file.sync_all()?;
+        std::fs::rename(&partial, path)
+    };
+    write().map_err(about(path))
+}
+
+/// Prefixes an I/O error with the file it concerns.
+fn about(path: &Path) -> impl Fn(std::io::Error) -> std::io::Error + '_ {
+    move |e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
 }
 
 /// A run's state restored from `checkpoint.npz`.
@@ -223,8 +244,37 @@ fn vectors(flat: &[f64]) -> Vec<nalgebra::Vector2<f64>> {
     flat.chunks_exact(2).map(|c| nalgebra::Vector2::new(c[0], c[1])).collect()
 }
 
+/// The arrays of every snapshot and checkpoint.
+const SNAPSHOT_ARRAYS: [&str; 9] = ["time", "step", "id", "position", "velocity", "mass", "h", "density", "pressure"];
+
+/// The arrays a checkpoint adds.
+const CHECKPOINT_ARRAYS: [&str; 8] = [
+    "shear_switch",
+    "snapshots",
+    "acceleration",
+    "sound_speed",
+    "internal_energy",
+    "internal_energy_rate",
+    "neighbour_count",
+    "max_mu",
+];
+
+/// Fails unless every array in the archive is one of `known` or `extra`: an
+/// unknown name is a damaged one, and the array it hides must not be taken as absent.
+fn only_known_arrays(path: &Path, known: &[&str], extra: &[&str]) -> std::io::Result<()> {
+    match array_names(path)?.into_iter().find(|name| !known.contains(&name.as_str()) && !extra.contains(&name.as_str()))
+    {
+        Some(name) => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("{}: unknown array '{}' (a damaged file?)", path.display(), name.escape_debug()),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Reads what [`RunOutput::write_checkpoint`] wrote.
 pub fn read_checkpoint(path: &Path) -> std::io::Result<Checkpoint> {
+    only_known_arrays(path, &SNAPSHOT_ARRAYS, &CHECKPOINT_ARRAYS)?;
     let (_, id) = read_u64(path, "id")?;
     let n = id.len();
     let counts = read_u64(path, "neighbour_count")?.1;
@@ -252,23 +302,24 @@ pub fn read_checkpoint(path: &Path) -> std::io::Result<Checkpoint> {
         step: scalar_u64(path, "step")?,
         snapshots: scalar_u64(path, "snapshots")? as usize,
         shear_switch: match read_f64(path, "shear_switch") {
-            Ok((_, switch)) if switch.len() == n => switch,
-            Ok((_, switch)) if switch.is_empty() => switch,
+            Ok((_, switch)) if switch.len() == n || switch.is_empty() => switch,
             Ok(_) => return Err(invalid(path, "shear_switch")),
-            Err(_) => Vec::new(),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => return Err(e),
         },
     })
 }
 
 /// Reads a `snapshot_NNNN.npz` (time, step, particles); the fields a snapshot does
 /// not hold (acceleration, sound speed, neighbour counts, ...) are zero, and the
-/// internal energy too unless the snapshot has it.
+/// internal energy too when the snapshot has none (an isothermal run's).
 pub fn read_snapshot(path: &Path) -> std::io::Result<(Particles, f64, u64)> {
+    only_known_arrays(path, &SNAPSHOT_ARRAYS, &["internal_energy"])?;
     let (_, id) = read_u64(path, "id")?;
     let n = id.len();
     let internal_energy = match per_particle(path, "internal_energy", n, 1) {
-        Ok(u) => u,
-        Err(_) => vec![0.0; n],
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => vec![0.0; n],
+        read => read?,
     };
     let mut particles = Particles::new(
         vectors(&per_particle(path, "position", n, 2)?),
