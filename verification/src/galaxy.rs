@@ -188,7 +188,8 @@ pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool, resume: bool) -> Re
         time_step_history,
     };
     let json = serde_json::to_string_pretty(&result).map_err(|e| format!("cannot serialise the result: {e}"))?;
-    std::fs::write(out.join("result.json"), json).map_err(|e| format!("cannot write result.json: {e}"))?;
+    let path = out.join("result.json");
+    std::fs::write(&path, json).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(result)
 }
 

@@ -47,3 +47,46 @@ fn resume_extends_a_run_and_refuses_to_shorten_it() {
     assert_eq!(stderr.trim_end().lines().count(), 1, "stderr: {stderr}");
     assert!(stderr.contains("may only extend"), "stderr: {stderr}");
 }
+
+/// A `--resume` from a checkpoint cut short, or of a galaxy run whose earlier
+/// snapshot (analysed again on a resume) has a bit flipped, exits with code 2
+/// and one line naming the damaged file.
+#[test]
+fn resume_from_a_damaged_checkpoint_or_snapshot_is_code_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let galaxy = include_str!("../../scenes/default.toml").replace("particles = 4000", "particles = 300");
+    let cases = [
+        ("lattice", GOOD.replace("end = 1.0", "end = 0.02"), "checkpoint.npz"),
+        ("galaxy", galaxy.replace("end = 0.1840878", "end = 0.0153"), "run/snapshot_0001.npz"),
+    ];
+    for (name, text, damaged) in cases {
+        let out = dir.path().join(name);
+        let run = |end_factor: &str| {
+            let scene = dir.path().join(format!("{name}-{end_factor}.toml"));
+            let end = text.lines().find(|l| l.starts_with("end = ")).unwrap().to_string();
+            let value: f64 = end["end = ".len()..].parse().unwrap();
+            let factor: f64 = end_factor.parse().unwrap();
+            std::fs::write(&scene, text.replace(&end, &format!("end = {}", value * factor))).unwrap();
+            Command::new(env!("CARGO_BIN_EXE_feather"))
+                .args(["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--resume", "--threads", "1"])
+                .output()
+                .unwrap()
+        };
+        assert_eq!(run("1").status.code(), Some(0), "{name}");
+        let path = out.join(damaged);
+        let mut bytes = std::fs::read(&path).unwrap();
+        if damaged == "checkpoint.npz" {
+            bytes.truncate(bytes.len() / 2);
+        } else {
+            let k = bytes.len() / 3;
+            bytes[k] ^= 0x10;
+        }
+        std::fs::write(&path, bytes).unwrap();
+        let resumed = run("2");
+        let stderr = String::from_utf8_lossy(&resumed.stderr);
+        assert_eq!(resumed.status.code(), Some(2), "{name}: {stderr}");
+        let last = stderr.trim_end().lines().last().unwrap_or("");
+        assert!(last.starts_with("error: ") && last.contains(&path.display().to_string()), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+    }
+}

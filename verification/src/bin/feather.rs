@@ -367,9 +367,13 @@ fn run_galaxy_scene(scene: &Scene, out: &std::path::Path, resume: bool) -> ExitC
             eprintln!("error: {e}");
             ExitCode::from(2)
         }
-        Err(e) => {
+        Err(e @ GalaxyError::Run(RunFailure::Stopped { .. })) => {
             eprintln!("error: run stopped: {e}");
             ExitCode::from(3)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
         }
     }
 }
