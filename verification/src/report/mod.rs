@@ -3,6 +3,7 @@
 //! scene, the hot-loop timings, speed against error, final-state hashes and
 //! provenance — as `README.md`, `metrics.json`, figures, CSVs and resolved scenes.
 
+pub mod drift;
 pub mod provenance;
 pub mod readme;
 pub mod state_hash;
@@ -14,7 +15,7 @@ use crate::problem::{scheme_name, Mode, TimeSteps};
 use crate::problems::all;
 use crate::sweep::{summarize, write_montage, Overrides, SweepFile};
 use crate::verify::{verify, ProblemFailure, VerifyOptions, VerifyReport};
-use feather::scene::{InitialConditions, Scene, SchemeChoice};
+use feather::scene::{InitialConditions, Scene, SchemeChoice, Steps};
 use provenance::Provenance;
 use serde::{Deserialize, Serialize};
 use state_hash::{hash_runs, StateHash};
@@ -26,6 +27,15 @@ pub const DEFAULT_SCENE: &str = include_str!("../../../scenes/default.toml");
 
 /// The thesis's standard galaxy at its resolution, N = 50 000.
 pub const STANDARD_SCENE: &str = include_str!("../../../scenes/galaxy_standard.toml");
+
+/// The hard cases: gas at 50 K (spiral shocks at Mach ~300) and a spiral of strength 0.35.
+pub const HARD_SCENES: [(&str, &str); 2] = [
+    ("scenes/galaxy_cold_50k.toml", include_str!("../../../scenes/galaxy_cold_50k.toml")),
+    ("scenes/galaxy_strong_arms.toml", include_str!("../../../scenes/galaxy_strong_arms.toml")),
+];
+
+/// Particles of the hard cases in the full report.
+pub const HARD_PARTICLES: usize = 5000;
 
 /// The schema name of `metrics.json` (the `feather-verify/1` fields and more).
 pub const REPORT_SCHEMA: &str = "feather-report/1";
@@ -97,12 +107,26 @@ impl ReportPlan {
     }
 
     /// The full verification resolutions, the standard galaxy at the thesis's
-    /// N = 50 000 to 180 Myr, the temperature and strength studies at N = 6000
+    /// N = 50 000 to 180 Myr with the global and with individual time steps, the
+    /// two hard cases at N = 5000 to 180 Myr with the global step, the
+    /// temperature and strength studies at N = 6000
     /// (`sweeps/temperature_n6000.toml` and `sweeps/strength_n6000.toml`, read
     /// from the working directory: the repository root), and the hot loops at N = 1e6.
     pub fn full(schemes: Vec<SchemeChoice>) -> Result<Self, String> {
         let scene =
             Scene::from_toml_str(STANDARD_SCENE, "scenes/galaxy_standard.toml").expect("the standard scene is valid");
+        let mut individual = scene.clone();
+        individual.name = format!("{}_individual", scene.name);
+        individual.time.steps = Steps::Individual;
+        let mut galaxy = vec![scene, individual];
+        for (source, text) in HARD_SCENES {
+            let mut hard = Scene::from_toml_str(text, source).expect("the hard scenes are valid");
+            if let InitialConditions::Disk(disk) = &mut hard.initial_conditions {
+                disk.particles = HARD_PARTICLES;
+            }
+            hard.name = format!("{}_n{HARD_PARTICLES}", hard.name);
+            galaxy.push(hard);
+        }
         let mut sweeps = Vec::new();
         for file in ["sweeps/temperature_n6000.toml", "sweeps/strength_n6000.toml"] {
             let sweep = SweepFile::from_file(Path::new(file))?;
@@ -113,7 +137,7 @@ impl ReportPlan {
         Ok(Self {
             name: "full".to_string(),
             verify_mode: Mode::Full,
-            galaxy: vec![scene],
+            galaxy,
             sweeps,
             kernel_particles: 1_000_000,
             kernel_repeats: 5,
@@ -162,6 +186,8 @@ pub struct GalaxyRun {
     pub folder: String,
     pub scheme: String,
     pub result: GalaxyResult,
+    /// Its conserved quantities over the run ([`drift::drift_metrics`]).
+    pub drift: Vec<Metric>,
 }
 
 /// One case of a parameter study.
@@ -218,7 +244,9 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
             match run_galaxy(&scene, &out.join(&folder), plan.progress, false) {
                 Ok(result) => {
                     remove_unshown_map_values(&out.join(&folder), &result)?;
-                    galaxy_runs.push(GalaxyRun { folder, scheme: scheme_name(scheme).to_string(), result })
+                    let scheme = scheme_name(scheme).to_string();
+                    let drift = drift::drift_metrics(&out.join(&folder), &scheme, scene.time.end, &result)?;
+                    galaxy_runs.push(GalaxyRun { folder, scheme, result, drift })
                 }
                 Err(e) => galaxy_failures.push(ProblemFailure { problem: folder, error: e.to_string() }),
             }
@@ -251,13 +279,10 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
         report: REPORT_SCHEMA.to_string(),
         galaxy: galaxy_runs
             .iter()
-            .map(|r| (r.scheme.as_str(), &r.result))
-            .chain(
-                sweeps
-                    .iter()
-                    .flat_map(|s| s.cases.iter().filter_map(|c| c.result.as_ref().map(|r| (c.scheme.as_str(), r)))),
-            )
-            .flat_map(|(scheme, result)| galaxy_metrics(scheme, result))
+            .flat_map(|r| galaxy_metrics(&r.scheme, &r.result).into_iter().chain(r.drift.iter().cloned()))
+            .chain(sweeps.iter().flat_map(|s| {
+                s.cases.iter().filter_map(|c| c.result.as_ref().map(|r| galaxy_metrics(&c.scheme, r))).flatten()
+            }))
             .collect(),
         benchmarks,
         galaxy_failures,

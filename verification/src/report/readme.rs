@@ -164,6 +164,23 @@ pub fn markdown(report: &Report, out: &Path) -> String {
         ] {
             let _ = writeln!(md, "| {label} | {a:.4} | {b:.4} |");
         }
+        md.push_str("\nConserved quantities over the whole run (`run/conserved.csv`):\n\n");
+        md.push_str("| quantity | value | threshold | pass | source |\n| --- | ---: | ---: | --- | --- |\n");
+        for d in &run.drift {
+            let threshold = match (d.threshold, d.goal) {
+                (Some(t), Goal::AtMost) => format!("<= {t:.4e}"),
+                (Some(t), Goal::AtLeast) => format!(">= {t:.4e}"),
+                (None, _) => String::new(),
+            };
+            let pass = if d.threshold.is_none() {
+                ""
+            } else if d.pass {
+                "yes"
+            } else {
+                "**no**"
+            };
+            let _ = writeln!(md, "| {} | {:.4e} | {threshold} | {pass} | {} |", d.metric, d.value, cell(&d.reference));
+        }
         md.push('\n');
         for (index, when) in [(r.comparison.index, "comparison"), (r.end.index, "end")] {
             for kind in ["map", "shear"] {
