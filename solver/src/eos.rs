@@ -74,6 +74,35 @@ impl EquationOfState for IdealGas {
     }
 }
 
+/// An isothermal gas with one sound speed or with each particle's own, chosen
+/// when the scene is read: one type, so that one build of the integrator serves both.
+#[derive(Debug, Clone, Copy)]
+pub enum IsothermalGas {
+    Uniform(Isothermal),
+    Local(LocallyIsothermal),
+}
+
+impl EquationOfState for IsothermalGas {
+    const EVOLVES_ENERGY: bool = false;
+    const NAME: &'static str = "isothermal_gas";
+
+    #[inline]
+    fn pressure(&self, density: f64, internal_energy: f64) -> f64 {
+        match self {
+            Self::Uniform(gas) => gas.pressure(density, internal_energy),
+            Self::Local(gas) => gas.pressure(density, internal_energy),
+        }
+    }
+
+    #[inline]
+    fn sound_speed(&self, density: f64, internal_energy: f64) -> f64 {
+        match self {
+            Self::Uniform(gas) => gas.sound_speed(density, internal_energy),
+            Self::Local(gas) => gas.sound_speed(density, internal_energy),
+        }
+    }
+}
+
 /// Boltzmann constant over the hydrogen-atom mass, m^2 s^-2 K^-1 (CODATA 2018
 /// k_B = 1.380649e-23 J/K; m_H = 1.6735575e-27 kg).
 const BOLTZMANN_OVER_HYDROGEN_MASS: f64 = 1.380649e-23 / 1.6735575e-27;

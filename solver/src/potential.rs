@@ -4,7 +4,6 @@ use nalgebra::Vector2;
 
 /// A (possibly time-dependent) external potential.
 pub trait ExternalPotential: Sync + Send + 'static {
-    const NAME: &'static str;
     /// Phi(r, t).
     fn potential(&self, position: &Vector2<f64>, time: f64) -> f64;
     /// -grad Phi(r, t).
@@ -16,8 +15,6 @@ pub trait ExternalPotential: Sync + Send + 'static {
 pub struct NoPotential;
 
 impl ExternalPotential for NoPotential {
-    const NAME: &'static str = "none";
-
     #[inline]
     fn potential(&self, _: &Vector2<f64>, _: f64) -> f64 {
         0.0
@@ -110,8 +107,6 @@ impl SpiralGalaxy {
 }
 
 impl ExternalPotential for SpiralGalaxy {
-    const NAME: &'static str = "spiral_galaxy";
-
     fn potential(&self, position: &Vector2<f64>, time: f64) -> f64 {
         let r = position.norm();
         let a = self.core_radius;
@@ -148,6 +143,33 @@ impl ExternalPotential for SpiralGalaxy {
         }
         // a = -grad Phi, from polar components to Cartesian.
         Vector2::new(-(d_radial * cos_phi - d_azimuthal * sin_phi), -(d_radial * sin_phi + d_azimuthal * cos_phi))
+    }
+}
+
+/// A scene's potential, chosen when the scene is read: one build of the
+/// integrator serves scenes with and without the galaxy, where a type per
+/// potential doubled the integrator's instantiations and the build time.
+#[derive(Debug, Clone, Copy)]
+pub enum ScenePotential {
+    None,
+    SpiralGalaxy(SpiralGalaxy),
+}
+
+impl ExternalPotential for ScenePotential {
+    #[inline]
+    fn potential(&self, position: &Vector2<f64>, time: f64) -> f64 {
+        match self {
+            Self::None => NoPotential.potential(position, time),
+            Self::SpiralGalaxy(galaxy) => galaxy.potential(position, time),
+        }
+    }
+
+    #[inline]
+    fn acceleration(&self, position: &Vector2<f64>, time: f64) -> Vector2<f64> {
+        match self {
+            Self::None => NoPotential.acceleration(position, time),
+            Self::SpiralGalaxy(galaxy) => galaxy.acceleration(position, time),
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 
 use crate::diagnostics::Totals;
 use crate::domain::Domain;
-use crate::eos::{EquationOfState, IdealGas, Isothermal, LocallyIsothermal};
+use crate::eos::{EquationOfState, IdealGas, Isothermal, IsothermalGas, LocallyIsothermal};
 use crate::hydro::ForceModel;
 use crate::ic::blast::SedovBlast;
 use crate::ic::disk::Disk;
@@ -16,7 +16,7 @@ use crate::integrate::{RunError, Simulation};
 use crate::io::output::{read_checkpoint, read_snapshot, RunOutput};
 use crate::kernel::{CubicSpline2D, Kernel};
 use crate::particles::Particles;
-use crate::potential::{ExternalPotential, NoPotential};
+use crate::potential::{ExternalPotential, ScenePotential};
 use crate::scene::{
     EosChoice, IdealGasParameters, InitialConditions, KernelChoice, LatticeConditions, MonaghanParameters,
     PotentialChoice, Scene, SchemeChoice, SideConditions, ViscosityChoice,
@@ -296,30 +296,29 @@ fn with_viscosity<K: Kernel, S: Scheme, V: Viscosity>(
     scheme: S,
     viscosity: V,
 ) -> Result<RunSummary, RunFailure> {
-    match scene.potential {
-        PotentialChoice::None => with_potential(scene, options, observer, kernel, scheme, viscosity, NoPotential),
-        PotentialChoice::SpiralGalaxy(g) => {
-            with_potential(scene, options, observer, kernel, scheme, viscosity, g.potential())
-        }
-    }
+    let potential = match scene.potential {
+        PotentialChoice::None => ScenePotential::None,
+        PotentialChoice::SpiralGalaxy(g) => ScenePotential::SpiralGalaxy(g.potential()),
+    };
+    with_potential(scene, options, observer, kernel, scheme, viscosity, potential)
 }
 
-fn with_potential<K: Kernel, S: Scheme, V: Viscosity, P: ExternalPotential>(
+fn with_potential<K: Kernel, S: Scheme, V: Viscosity>(
     scene: &Scene,
     options: &RunOptions,
     observer: Observer<'_>,
     kernel: K,
     scheme: S,
     viscosity: V,
-    potential: P,
+    potential: ScenePotential,
 ) -> Result<RunSummary, RunFailure> {
     match scene.eos {
         EosChoice::Isothermal(p) => {
-            let eos = Isothermal { sound_speed: p.sound_speed() };
+            let eos = IsothermalGas::Uniform(Isothermal { sound_speed: p.sound_speed() });
             drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential })
         }
         EosChoice::LocallyIsothermal => {
-            let eos = LocallyIsothermal;
+            let eos = IsothermalGas::Local(LocallyIsothermal);
             drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential })
         }
         EosChoice::IdealGas(IdealGasParameters { gamma }) => {

@@ -531,7 +531,7 @@ fn default_acceleration_factor() -> f64 {
     TimeStepping::default().acceleration_factor
 }
 
-/// Output cadence.
+/// Output cadence and snapshot format.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Output {
@@ -542,6 +542,28 @@ pub struct Output {
     /// a thousandth of the run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub diagnostics_interval: Option<f64>,
+    /// The snapshots' format for other tools; default npz.
+    #[serde(default, skip_serializing_if = "SnapshotFormat::is_npz")]
+    pub format: SnapshotFormat,
+}
+
+/// The format of the snapshots a run leaves for other tools.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SnapshotFormat {
+    /// `snapshot_NNNN.npz` only (numpy).
+    #[default]
+    Npz,
+    /// Also `snapshot_NNNN.hdf5` in SWIFT's snapshot layout (swiftsimio, yt,
+    /// sarracen), written by the `feather` command built with its `hdf5` feature.
+    /// The npz snapshots stay: a resume and the galaxy analysis read them.
+    Hdf5,
+}
+
+impl SnapshotFormat {
+    fn is_npz(&self) -> bool {
+        *self == Self::Npz
+    }
 }
 
 impl Scene {

@@ -19,10 +19,9 @@ pub const MAX_DEPTH: u32 = 40;
 /// Ticks per block step.
 pub const TICKS: u64 = 1 << MAX_DEPTH;
 /// Largest ratio of a particle's step to a neighbour's under the limiter.
-/// Saitoh & Makino (2009) use 4; 2 conserves energy far better. Measured on
-/// `scenes/sedov.toml` (t = 0.1): the total energy changes by 3.6e-3 with 4 and
-/// by 5.1e-5 with 2, against 2.7e-4 with one global step. Particle updates fall
-/// 5.4x with 4 and 5.1x with 2.
+/// Saitoh & Makino (2009) use 4; 2 conserves energy far better on
+/// `scenes/sedov.toml` (energy change 5.1e-5 against 3.6e-3) for nearly the
+/// same saving of particle updates (5.1x against 5.4x).
 pub const LIMITER_RATIO: u32 = 2;
 /// Bins between a particle and its neighbours that the limiter allows (log2 of [`LIMITER_RATIO`]).
 pub const LIMITER_BINS: u8 = LIMITER_RATIO.trailing_zeros() as u8;

@@ -34,17 +34,8 @@ use serde::{Deserialize, Serialize};
 /// A substep lists only its active particles, through [`NeighbourTree`]
 /// without re-sorting, when fewer than 1 / `ACTIVE_SEARCH_FRACTION` of all are
 /// active; otherwise it re-sorts and lists every particle, cheaper per particle.
-/// Measured on the galaxy standard scene to 9.8 Myr with an earlier form of the
-/// active-only search (scatter grids; 1 thread each, two runs side by side):
-/// 62.3 s with 4, 71.6 s with 1 (the active search whenever not all are
-/// active). With the tree (commit 6f7ef42; the interval 29.9 to 37.4 Myr of
-/// the same scene, resumed from a checkpoint, one thread, two fractions side
-/// by side) 4 against 3 took 22.6 and 22.8 s, 4 against 6 23.4 and 23.0 s, 3
-/// against 6 24.0 and 23.8 s: no difference above the noise. With the group
-/// walk of commit 5bf7de9 (the interval 134.6 to 142.1 Myr, resumed, one
-/// thread, two thresholds side by side): 4 against 2 took 47.9 and 44.3 s,
-/// 2 against 1 44.5 and 51.8 s; as fractions of active particles, 0.4 against
-/// 0.67 43.3 and 42.8 s, 0.5 against 0.8 42.6 and 43.6 s.
+/// 2 was the fastest of 1, 2 and 4 on the galaxy standard scene (44.3 s against
+/// 47.9 s with 4 and 51.8 s with 1 over 7.5 Myr, one thread, side by side).
 const ACTIVE_SEARCH_FRACTION: usize = 2;
 
 /// Time-step parameters.
