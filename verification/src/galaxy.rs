@@ -26,7 +26,7 @@ use feather::analysis::{
 use feather::io::npz::NpzWriter;
 use feather::particles::Particles;
 use feather::potential::SpiralGalaxy;
-use feather::run::{run_scene_observed, Observation, RunFailure, RunOptions};
+use feather::run::{run_scene_observed, Observation, Observer, RunFailure, RunOptions};
 use feather::scene::{PotentialChoice, Scene, ViscosityChoice};
 use serde::Serialize;
 use std::path::Path;
@@ -147,6 +147,17 @@ impl From<String> for GalaxyError {
 /// again from their files, and `angular_momentum.csv` then has one point per
 /// snapshot over that stretch.
 pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool, resume: bool) -> Result<GalaxyResult, GalaxyError> {
+    run_galaxy_observed(scene, out, progress, resume, &mut |_| {})
+}
+
+/// [`run_galaxy`], showing every state also to `also` (after the analysis has seen it).
+pub fn run_galaxy_observed(
+    scene: &Scene,
+    out: &Path,
+    progress: bool,
+    resume: bool,
+    also: Observer<'_>,
+) -> Result<GalaxyResult, GalaxyError> {
     let PotentialChoice::SpiralGalaxy(parameters) = scene.potential else {
         return Err(format!("scene `{}` has no spiral galaxy potential", scene.name).into());
     };
@@ -154,7 +165,10 @@ pub fn run_galaxy(scene: &Scene, out: &Path, progress: bool, resume: bool) -> Re
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut analysis = Analysis::new(scene, galaxy, out);
     let options = RunOptions { out: out.join("run"), progress, resume };
-    let summary = run_scene_observed(scene, &options, &mut |o| analysis.observe(o))?;
+    let summary = run_scene_observed(scene, &options, &mut |o| {
+        analysis.observe(o);
+        also(o)
+    })?;
     if let Some(error) = analysis.error.take() {
         return Err(error.into());
     }

@@ -151,16 +151,29 @@ fn extent(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 
 /// The axis range for data from `lo` to `hi`, padded by 5 % of the span (of the decades on a log axis).
 ///
-/// A log range always holds at least one power of ten, since [`log_axis`] puts its ticks there.
+/// A log range spanning less than a decade is widened to the nearest ticks of
+/// [`log_axis`] (multiples 1–9 of a power of ten) outside it, so it has at least two.
 fn axis_range(lo: f64, hi: f64, log: bool) -> Range<f64> {
     if !log {
         return padded(lo, hi);
     }
-    let Range { mut start, mut end } = padded(lo.log10(), hi.log10());
-    if start.ceil() > end {
-        (start, end) = (start.floor(), end.ceil());
+    let Range { start, end } = padded(lo.log10(), hi.log10());
+    let (mut start, mut end) = (10f64.powf(start), 10f64.powf(end));
+    if end < 10.0 * start {
+        let below = |v: f64| {
+            let decade = 10f64.powf(v.log10().floor());
+            (v / decade).floor().max(1.0) * decade
+        };
+        let above = |v: f64| {
+            let decade = 10f64.powf(v.log10().floor());
+            (v / decade).ceil() * decade
+        };
+        (start, end) = (below(start), above(end));
+        if end <= start {
+            end = above(start * 1.0001);
+        }
     }
-    10f64.powf(start)..10f64.powf(end)
+    start..end
 }
 
 /// `lo..hi` widened by 5 % of its span on each side; a single value gets 5 % of itself (or 1 if zero).
@@ -175,22 +188,40 @@ fn padded(lo: f64, hi: f64) -> Range<f64> {
     lo - pad..hi + pad
 }
 
-/// A log axis over `range` with ticks at powers of ten, at most about eight of them.
+/// A log axis over `range` with the ticks of [`log_ticks`].
 ///
 /// plotters' own log ticks leave out values below `f64::EPSILON`, where error norms often lie.
 fn log_axis(range: Range<f64>) -> WithKeyPoints<LogCoord<f64>> {
-    let first = range.start.log10().ceil() as i32;
-    let last = range.end.log10().floor() as i32;
-    let step = ((last - first) / 8 + 1) as usize;
-    let ticks = (first..=last).step_by(step).map(|e| 10f64.powi(e)).collect();
+    let ticks = log_ticks(&range);
     range.log_scale().with_key_points(ticks)
+}
+
+/// Ticks at powers of ten, at most about eight of them; over fewer than three
+/// decades also at 2 and 5 times them, and within less than a decade at every
+/// multiple 1–9, so that a short axis still reads.
+fn log_ticks(range: &Range<f64>) -> Vec<f64> {
+    let (lo, hi) = (range.start.log10(), range.end.log10());
+    let multiples: &[f64] = match hi - lo {
+        d if d >= 3.0 => &[1.0],
+        d if d >= 0.99 => &[1.0, 2.0, 5.0],
+        _ => &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0],
+    };
+    let (first, last) = if multiples.len() == 1 { (lo.ceil(), hi.floor()) } else { (lo.floor(), hi.ceil()) };
+    let (first, last) = (first as i32, last as i32);
+    let step = ((last - first) / 8 + 1) as usize;
+    let inside = |v: &f64| *v >= range.start * (1.0 - 1e-12) && *v <= range.end * (1.0 + 1e-12);
+    (first..=last).step_by(step).flat_map(|e| multiples.iter().map(move |m| m * 10f64.powi(e))).filter(inside).collect()
 }
 
 /// Tick label text: scientific notation (`1e-20`) on log axes; on linear axes the shortest readable form,
 /// with values within rounding error of zero (relative to the axis `span`) shown as 0.
 fn tick_label(value: f64, log: bool, span: f64) -> String {
     if log {
-        format!("{value:.0e}")
+        if (1e-3..1e4).contains(&value.abs()) {
+            pretty_print_float(value, true)
+        } else {
+            format!("{value:.0e}")
+        }
     } else if value.abs() < 1e-9 * span {
         "0".to_string()
     } else {
@@ -689,17 +720,30 @@ mod tests {
     }
 
     #[test]
-    fn log_range_is_padded_and_holds_a_power_of_ten() {
+    fn log_range_is_padded_and_a_short_one_holds_two_ticks() {
         let r = axis_range(1e-20, 1e-2, true);
         assert!(r.start < 1e-20 && r.end > 1e-2);
         let r = axis_range(2.0, 3.0, true);
-        assert_eq!((r.start, r.end), (1.0, 10.0));
+        assert_eq!((r.start, r.end), (1.0, 4.0));
+        let r = axis_range(0.107, 0.126, true);
+        assert!((r.start - 0.1).abs() < 1e-15 && (r.end - 0.2).abs() < 1e-15, "{r:?}");
         assert_eq!(axis_range(0.0, 0.0, false), -1.0..1.0);
+    }
+
+    #[test]
+    fn a_log_axis_within_a_decade_ticks_every_multiple() {
+        let ticks = |lo: f64, hi: f64| log_ticks(&axis_range(lo, hi, true));
+        assert_eq!(ticks(0.107, 0.126).len(), 2);
+        assert_eq!(ticks(2.0, 9.0).len(), 4);
+        assert_eq!(ticks(2.0, 5.0).len(), 6);
+        assert_eq!(ticks(1e-3, 0.5).len(), 9);
+        assert_eq!(ticks(1e-20, 1e-2).len(), 7);
     }
 
     #[test]
     fn tick_labels_are_short() {
         assert_eq!(tick_label(1e-20, true, 1.0), "1e-20");
+        assert_eq!(tick_label(0.2, true, 1.0), "0.2");
         assert_eq!(tick_label(2.2e-16, false, 2.0), "0");
         assert_eq!(tick_label(0.30000000000000004, false, 2.0), "0.3");
     }

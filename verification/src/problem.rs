@@ -3,6 +3,7 @@
 //! the profile data (CSV) and a picture (PNG) so a person can look.
 
 use crate::metric::Metric;
+use feather::run::RunOptions;
 use feather::scene::{Scene, SchemeChoice, Steps};
 use std::path::PathBuf;
 
@@ -33,9 +34,21 @@ pub struct Context {
     pub out_dir: PathBuf,
     /// How the problem's SPH runs step in time.
     pub time_steps: TimeSteps,
+    /// Name each run on standard error as it starts and show its progress and
+    /// estimated time left (the full suite's runs take minutes to hours).
+    pub progress: bool,
 }
 
 impl Context {
+    /// The options of the run `name`, in its folder of the problem's; with
+    /// progress on, the run is named on standard error as it starts.
+    pub fn run_options(&self, name: &str) -> RunOptions {
+        if self.progress {
+            eprintln!("    run {name}");
+        }
+        RunOptions { out: self.out_dir.join(name), progress: self.progress, resume: false }
+    }
+
     /// Sets the problem's chosen time stepping on an SPH `scene`.
     pub fn apply_time_steps(&self, scene: &mut Scene) {
         scene.time.steps = self.time_steps.steps;
@@ -83,6 +96,8 @@ impl From<std::io::Error> for ProblemError {
 pub trait Problem: Sync {
     /// Short name, as used by `feather verify --only`.
     fn name(&self) -> &'static str;
+    /// The metric a reader looks at first (the summary's headline error).
+    fn headline(&self) -> &'static str;
     /// Runs every scheme and resolution of the mode and returns the metrics.
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError>;
 }

@@ -18,6 +18,8 @@ pub struct VerifyOptions {
     pub schemes: Vec<SchemeChoice>,
     pub out_dir: PathBuf,
     pub time_steps: TimeSteps,
+    /// Name every run as it starts, with its progress and time left.
+    pub progress: bool,
 }
 
 /// A problem that could not run at all.
@@ -102,6 +104,7 @@ pub fn verify(options: &VerifyOptions, problems: &[Box<dyn Problem>], mut progre
             schemes: options.schemes.clone(),
             out_dir: options.out_dir.join(problem.name()),
             time_steps: options.time_steps,
+            progress: options.progress,
         };
         let outcome = std::fs::create_dir_all(&context.out_dir)
             .map_err(|e| e.to_string())

@@ -1,13 +1,14 @@
 //! The `feather` command line.
 
 use clap::{Parser, Subcommand};
-use feather::run::{default_out_dir, run_scene, RunFailure, RunOptions};
+use feather::run::{default_out_dir, run_scene_observed, RunFailure, RunOptions};
 use feather::scene::{PotentialChoice, Scene, SchemeChoice, Steps};
 use feather_verify::compare::{compare, Tolerances};
-use feather_verify::galaxy::{run_galaxy, GalaxyError};
+use feather_verify::galaxy::{run_galaxy, run_galaxy_observed, GalaxyError};
 use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
 use feather_verify::report::{write_report, ReportMetrics, ReportPlan, DEFAULT_SCENE};
+use feather_verify::snapshot_formats::ExtraSnapshots;
 use feather_verify::sweep::{summarize, write_montage, Case, SweepFile};
 use feather_verify::thesis::{
     judge, markdown, random_disk_noise_floor, read_claims, read_result, read_summary, Studies,
@@ -25,6 +26,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Print a report's summary (problem by scheme: thresholds met, headline
+    /// error, cost), or rewrite the summary block of a README with it.
+    Summary {
+        /// A metrics.json, a report folder, or a `feather verify --json` file.
+        metrics: PathBuf,
+        /// Rewrite the lines between `<!-- summary:start -->` and `<!-- summary:end -->` of this file.
+        #[arg(long)]
+        readme: Option<PathBuf>,
+    },
     /// Run a scene (the built-in default scene when none is given).
     Run {
         /// Scene file (TOML).
@@ -174,6 +184,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run { scene, out, threads, resume } => run(scene, out, threads, resume),
+        Command::Summary { metrics, readme } => match summary(&metrics, readme) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(message) => {
+                eprintln!("error: {message}");
+                ExitCode::from(2)
+            }
+        },
         Command::Verify { quick: _, full, only, schemes, json, out, threads, steps, no_limiter } => {
             let steps = match steps.as_str() {
                 "global" => Steps::Global,
@@ -218,6 +235,18 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// `feather summary`: prints the summary block of `metrics`, or writes it into `readme`.
+fn summary(metrics: &std::path::Path, readme: Option<PathBuf>) -> Result<(), String> {
+    let block = feather_verify::summary::readme_block(&ReportMetrics::read(metrics)?);
+    let Some(path) = readme else {
+        print!("{block}");
+        return Ok(());
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let new = feather_verify::summary::replace_block(&text, &block).map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(&path, new).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 /// `feather thesis`: reads the given studies, judges the claims, prints the table.
@@ -342,8 +371,13 @@ fn run_cases(cases: &[&Case], out: &std::path::Path, jobs: usize) -> Result<(), 
 }
 
 /// A galaxy scene runs with its analysis: maps, L(t)/L(0), shear and spur numbers.
-fn run_galaxy_scene(scene: &Scene, out: &std::path::Path, resume: bool) -> ExitCode {
-    match run_galaxy(scene, out, true, resume) {
+fn run_galaxy_scene(scene: &Scene, out: &std::path::Path, resume: bool, mut extra: ExtraSnapshots) -> ExitCode {
+    let outcome = run_galaxy_observed(scene, out, true, resume, &mut |o| extra.observe(o));
+    if let (Ok(_), Err(e)) = (&outcome, extra.finish()) {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
+    match outcome {
         Ok(r) => {
             println!(
                 "Ran {} particles for {} steps to {:.1} Myr in {:.2} s wall on {} threads ({:.3e} particle-steps/s). \
@@ -415,9 +449,9 @@ fn verify(
         Ok(parsed) => parsed,
         Err(code) => return code,
     };
-    let options = VerifyOptions { mode, only, schemes: parsed, out_dir: out, time_steps };
+    let options = VerifyOptions { mode, only, schemes: parsed, out_dir: out, time_steps, progress: mode == Mode::Full };
     let report = feather_verify::verify::verify(&options, &problems, |name| eprintln!("verifying {name} ..."));
-    print!("{}", report.table());
+    print!("{}\n{}", feather_verify::summary::console(&report.results, &report.failures), report.table());
     if let Some(path) = json {
         let text = serde_json::to_string_pretty(&report).expect("report serialises");
         if let Err(e) = std::fs::write(&path, text) {
@@ -448,12 +482,24 @@ fn run(scene_path: Option<PathBuf>, out: Option<PathBuf>, threads: Option<usize>
         return code;
     }
     let out = out.unwrap_or_else(|| default_out_dir(&scene));
-    if matches!(scene.potential, PotentialChoice::SpiralGalaxy(_)) && scene.hydro.enabled {
-        return run_galaxy_scene(&scene, &out, resume);
+    let galaxy = matches!(scene.potential, PotentialChoice::SpiralGalaxy(_)) && scene.hydro.enabled;
+    let mut extra = match ExtraSnapshots::for_scene(&scene, &if galaxy { out.join("run") } else { out.clone() }) {
+        Ok(extra) => extra,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if galaxy {
+        return run_galaxy_scene(&scene, &out, resume, extra);
     }
     let options = RunOptions { out, progress: true, resume };
-    match run_scene(&scene, &options) {
+    match run_scene_observed(&scene, &options, &mut |o| extra.observe(o)) {
         Ok(summary) => {
+            if let Err(e) = extra.finish() {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
             println!("{}", summary.paragraph(rayon::current_num_threads()));
             ExitCode::SUCCESS
         }

@@ -36,7 +36,7 @@ use crate::problems::centred_box::{case_name, BoxRun, Plan};
 use crate::problems::viscosity::{ViscositySetting, BALSARA, MONAGHAN};
 use feather::ic::vortex::gresho_velocity;
 use feather::particles::Particles;
-use feather::run::{run_scene_observed, RunOptions};
+use feather::run::run_scene_observed;
 use feather::scene::{Scene, SchemeChoice};
 
 /// The Gresho–Chan vortex.
@@ -52,6 +52,10 @@ const MEASURED_RADIUS: f64 = 0.5;
 impl Problem for Gresho {
     fn name(&self) -> &'static str {
         NAME
+    }
+
+    fn headline(&self) -> &'static str {
+        "l1_v_phi[balsara]"
     }
 
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {
@@ -104,7 +108,7 @@ fn run_case(
     let mut scene = scene(scheme, resolution, viscosity)?;
     context.apply_time_steps(&mut scene);
     let name = case_name(scheme, resolution, viscosity);
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
+    let options = context.run_options(&name);
     let mut samples = Vec::new();
     let mut angular = [f64::NAN; 2];
     let summary = run_scene_observed(&scene, &options, &mut |o| {

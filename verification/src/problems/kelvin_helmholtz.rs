@@ -53,7 +53,7 @@ use crate::problems::viscosity::{ViscositySetting, BALSARA, MONAGHAN};
 use feather::analysis::{surface_density_of_points, MapGrid};
 use feather::ic::shear_layers::{Layer, ShearLayers};
 use feather::particles::Particles;
-use feather::run::{run_scene_observed, Observation, RunOptions};
+use feather::run::{run_scene_observed, Observation};
 use feather::scene::{Scene, SchemeChoice};
 use nalgebra::Vector2;
 use std::f64::consts::PI;
@@ -91,6 +91,10 @@ impl Problem for McNallyKh {
         "kelvin_helmholtz"
     }
 
+    fn headline(&self) -> &'static str {
+        "growth_rate_error[balsara]"
+    }
+
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {
         run_problem(&Setup::mcnally(), context)
     }
@@ -99,6 +103,10 @@ impl Problem for McNallyKh {
 impl Problem for IsothermalKh {
     fn name(&self) -> &'static str {
         "kh_isothermal"
+    }
+
+    fn headline(&self) -> &'static str {
+        "growth_rate_error[balsara]"
     }
 
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {
@@ -342,7 +350,7 @@ fn run_case(
     let mut scene = case.scene(setup, plan)?;
     context.apply_time_steps(&mut scene);
     let name = case.name();
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
+    let options = context.run_options(&name);
     let mut amplitude = Vec::new();
     let mut maps = Vec::new();
     let summary = run_scene_observed(&scene, &options, &mut |o: &Observation<'_>| {

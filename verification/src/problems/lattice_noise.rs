@@ -38,7 +38,7 @@ use crate::csv;
 use crate::metric::{Cost, Metric, Row};
 use crate::plot::{write_png, Panel, Series, Style};
 use crate::problem::{scheme_name, Context, Mode, Problem, ProblemError};
-use feather::run::{run_scene_observed, RunOptions};
+use feather::run::run_scene_observed;
 use feather::scene::{Scene, SchemeChoice};
 
 /// The static-lattice velocity-noise problem.
@@ -61,6 +61,10 @@ const NEIGHBOUR_TOLERANCE: f64 = 0.3;
 impl Problem for LatticeNoise {
     fn name(&self) -> &'static str {
         NAME
+    }
+
+    fn headline(&self) -> &'static str {
+        "peak_specific_kinetic_energy[perturbed,n_av=32,alpha=1]"
     }
 
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {
@@ -209,7 +213,7 @@ fn run_case(setting: &Setting, scheme: SchemeChoice, plan: &Plan, context: &Cont
     let mut scene = setting.scene(scheme, plan)?;
     context.apply_time_steps(&mut scene);
     let name = setting.case_name(scheme);
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
+    let options = context.run_options(&name);
     let mut points = Vec::new();
     let summary = run_scene_observed(&scene, &options, &mut |observation| {
         points.push((observation.time, specific_kinetic_energy(observation.particles)));
@@ -352,6 +356,7 @@ mod tests {
             schemes: vec![SchemeChoice::Sph, SchemeChoice::Rpsph],
             out_dir: dir.path().to_path_buf(),
             time_steps: TimeSteps::default(),
+            progress: false,
         };
         let plan = Plan { particles_across: 20, end: 2.0, neighbour_numbers: vec![32.0], alphas: vec![0.0] };
         let metrics = run_plan(&plan, &context).expect("the problem runs");

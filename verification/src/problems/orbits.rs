@@ -45,7 +45,7 @@
 //!   (kpc, IAS15 at epsilon 1e-9 against 1e-11).
 //!
 //! Measured (both modes): every threshold passes except B's Jacobi error at T/400, 9.42e-5 against
-//! 1.5 x 5.60e-5 = 8.40e-5 (listed in `verification/tests/verify_quick.rs`): KDK's energy-error constant
+//! 1.5 x 5.60e-5 = 8.40e-5 (a known miss, in every report's summary): KDK's energy-error constant
 //! on B is 1.68 times DKD's, while its position error there is 0.70 times DKD's (and 1.01, 2.7, 2.4 times
 //! on A, C, D).
 //!
@@ -59,7 +59,7 @@ use crate::metric::{Cost, Metric, Row};
 use crate::plot::{write_png, Panel, Series, Style};
 use crate::problem::{Context, Mode, Problem, ProblemError};
 use feather::potential::{ExternalPotential, SpiralGalaxy};
-use feather::run::{run_scene_observed, Observation, RunOptions};
+use feather::run::{run_scene_observed, Observation};
 use feather::scene::Scene;
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -344,7 +344,7 @@ fn run_orbit(
             positions.push(x);
         }
     };
-    let options = RunOptions { out: context.out_dir.join(&label), progress: false, resume: false };
+    let options = context.run_options(&label);
     let summary = run_scene_observed(&scene, &options, &mut observe)
         .map_err(|e| ProblemError(format!("{label}: run failed: {e}")))?;
     if let Some((step, time)) = time_mismatch {
@@ -404,6 +404,10 @@ fn halving_metrics(row: &Row<'_>, name: &str, label: &str, coarse: f64, fine: f6
 impl Problem for Orbits {
     fn name(&self) -> &'static str {
         NAME
+    }
+
+    fn headline(&self) -> &'static str {
+        "max_position_error[B]"
     }
 
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {

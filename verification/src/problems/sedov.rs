@@ -45,7 +45,7 @@ use crate::plot::{write_png, Panel, Series, Style};
 use crate::problem::{scheme_name, Context, Mode, Problem, ProblemError};
 use crate::problems::centred_box::{case_name, BoxRun, Plan, GAMMA};
 use crate::problems::viscosity::{ViscositySetting, MONAGHAN};
-use feather::run::{run_scene_observed, RunFailure, RunOptions};
+use feather::run::{run_scene_observed, RunFailure};
 use feather::scene::{Scene, SchemeChoice};
 use std::time::Instant;
 
@@ -80,6 +80,10 @@ const ENERGY_TOLERANCE: f64 = 1e-3;
 impl Problem for Sedov {
     fn name(&self) -> &'static str {
         NAME
+    }
+
+    fn headline(&self) -> &'static str {
+        "shock_radius_relative_error[monaghan]"
     }
 
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {
@@ -132,7 +136,7 @@ fn run_case(
     let mut scene = scene(scheme, resolution, viscosity)?;
     context.apply_time_steps(&mut scene);
     let name = case_name(scheme, resolution, viscosity);
-    let options = RunOptions { out: context.out_dir.join(&name), progress: false, resume: false };
+    let options = context.run_options(&name);
     let started = Instant::now();
     let mut particles = Vec::new();
     let mut non_finite = 0;

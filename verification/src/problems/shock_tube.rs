@@ -16,7 +16,7 @@ use crate::exact::{State1D, WavePattern};
 use crate::metric::{Cost, Metric, Row};
 use crate::plot::{self, Panel, Series, Style};
 use crate::problem::{scheme_name, Context, Mode, Problem, ProblemError};
-use feather::run::{run_scene_observed, Observation, RunOptions};
+use feather::run::{run_scene_observed, Observation};
 use feather::scene::{Scene, SchemeChoice};
 use std::collections::HashMap;
 
@@ -69,8 +69,7 @@ impl TubeRun {
 
 /// Runs `scene`, keeping the particle states at the snapshot times in `times`.
 fn run_tube(scene: &Scene, context: &Context, label: &str, times: &[f64]) -> Result<TubeRun, ProblemError> {
-    let out = context.out_dir.join(label);
-    let options = RunOptions { out, progress: false, resume: false };
+    let options = context.run_options(label);
     let interface = match &scene.initial_conditions {
         feather::scene::InitialConditions::ShockTube(t) => t.interface,
         _ => unreachable!("shock-tube problems build shock-tube scenes"),
@@ -343,6 +342,10 @@ impl Problem for Sod {
         "sod"
     }
 
+    fn headline(&self) -> &'static str {
+        "l1_density"
+    }
+
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {
         let state = |density, pressure| State1D { density, velocity: 0.0, pressure };
         let exact =
@@ -390,6 +393,10 @@ pub struct IsothermalTube;
 impl Problem for IsothermalTube {
     fn name(&self) -> &'static str {
         "isothermal_tube"
+    }
+
+    fn headline(&self) -> &'static str {
+        "l1_density"
     }
 
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {
@@ -446,6 +453,10 @@ impl Problem for CollidingFlows {
         } else {
             "colliding_mach100"
         }
+    }
+
+    fn headline(&self) -> &'static str {
+        "post_shock_density_relative_error"
     }
 
     fn run(&self, context: &Context) -> Result<Vec<Metric>, ProblemError> {

@@ -13,6 +13,7 @@ use crate::galaxy::{run_galaxy, GalaxyResult, COMPARISON_MYR, MYR};
 use crate::metric::{Cost, Metric, Row};
 use crate::problem::{scheme_name, Mode, TimeSteps};
 use crate::problems::all;
+use crate::summary;
 use crate::sweep::{summarize, write_montage, Overrides, SweepFile};
 use crate::verify::{verify, ProblemFailure, VerifyOptions, VerifyReport};
 use feather::scene::{InitialConditions, Scene, SchemeChoice, Steps};
@@ -36,6 +37,9 @@ pub const HARD_SCENES: [(&str, &str); 2] = [
 
 /// Particles of the hard cases in the full report.
 pub const HARD_PARTICLES: usize = 5000;
+
+/// The figure of every problem's headline error against wall time, in the report's folder.
+pub const SUMMARY_FIGURE: &str = "summary.png";
 
 /// The schema name of `metrics.json` (the `feather-verify/1` fields and more).
 pub const REPORT_SCHEMA: &str = "feather-report/1";
@@ -229,6 +233,7 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
         schemes: plan.schemes.clone(),
         out_dir: out.join("verification"),
         time_steps: TimeSteps::default(),
+        progress: plan.progress && plan.verify_mode == Mode::Full,
     };
     let verification = verify(&options, &all(), |name| progress(&format!("  {name}")));
     write_json(&out.join("verification").join("verification.json"), &verification)?;
@@ -269,6 +274,7 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
         let figure = work_precision::write_problem(&work_dir, &verification.results, &problem)?;
         work_precision.push((problem, figure));
     }
+    summary::write_figure(&out.join(SUMMARY_FIGURE), &verification.results)?;
     let state_hashes = hash_runs(out)?;
     if !plan.keep_snapshots {
         remove_states(out)?;
@@ -293,6 +299,8 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
     let report = Report { plan_name: plan.name.clone(), metrics, galaxy_runs, sweeps, work_precision };
     let readme = readme::markdown(&report, out);
     std::fs::write(out.join("README.md"), readme).map_err(|e| format!("cannot write README.md: {e}"))?;
+    let table = readme::verification_table(&report);
+    std::fs::write(out.join("verification.md"), table).map_err(|e| format!("cannot write verification.md: {e}"))?;
     Ok(report)
 }
 

@@ -1,9 +1,11 @@
-//! The report's `README.md`: provenance, the verification table, speed against
+//! The report's `README.md` (the summary first, then provenance, speed against
 //! error, every problem's figures, the galaxy runs, the hot loops and the
-//! final-state hashes, in Markdown that renders on any Git host.
+//! final-state hashes) and `verification.md` (every metric), in Markdown that
+//! renders on any Git host.
 
-use super::Report;
+use super::{Report, SUMMARY_FIGURE};
 use crate::metric::Goal;
+use crate::summary;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -27,7 +29,9 @@ fn pngs(dir: &Path) -> Vec<String> {
     names
 }
 
-/// The README of the report in `out`.
+/// The README of the report in `out`: the verdict first (the summary table and
+/// figure), then provenance, speed against error, figures, galaxy runs, studies,
+/// hot loops and hashes. The long per-metric table is [`verification_table`].
 pub fn markdown(report: &Report, out: &Path) -> String {
     let mut md = String::new();
     let m = &report.metrics;
@@ -38,8 +42,8 @@ pub fn markdown(report: &Report, out: &Path) -> String {
     if let Some(p) = &m.provenance {
         let _ = writeln!(
             md,
-            "Made at commit `{}`{} on {}, in {:.0} s wall on {} threads. {passed} of {checked} verification \
-             thresholds passed; {} problem(s) and {} galaxy run(s) did not run.\n",
+            "Commit `{}`{}, {}, {:.0} s wall on {} threads: {passed} of {checked} verification thresholds met; \
+             {} problem(s) and {} galaxy run(s) did not run.\n",
             p.commit,
             if p.dirty { " (with uncommitted changes)" } else { "" },
             p.date,
@@ -48,6 +52,19 @@ pub fn markdown(report: &Report, out: &Path) -> String {
             v.failures.len(),
             m.galaxy_failures.len()
         );
+    }
+    md.push_str("## Summary\n\n");
+    md.push_str(&summary::markdown(&v.results, &v.failures));
+    md.push_str(
+        "\nEvery metric with its threshold and the threshold's source: [`verification.md`](verification.md).\n\n",
+    );
+    if out.join(SUMMARY_FIGURE).exists() {
+        let _ = writeln!(md, "![every problem's headline error against wall time]({SUMMARY_FIGURE})\n");
+    }
+    md.push_str(&galaxy_summary(report));
+
+    if let Some(p) = &m.provenance {
+        md.push_str("## Provenance\n\n");
         let _ = writeln!(
             md,
             "Regenerate it with `cargo run --release -- report --{} --threads {}` at that commit; every number \
@@ -55,7 +72,7 @@ pub fn markdown(report: &Report, out: &Path) -> String {
              so a rerun's final-state hashes (below) must match these exactly; timings differ.\n",
             report.plan_name, p.threads
         );
-        md.push_str("## Provenance\n\n| | |\n| --- | --- |\n");
+        md.push_str("| | |\n| --- | --- |\n");
         for (key, value) in [
             ("commit", format!("`{}`", p.commit)),
             ("uncommitted changes", if p.dirty { "yes".to_string() } else { "no".to_string() }),
@@ -72,40 +89,6 @@ pub fn markdown(report: &Report, out: &Path) -> String {
         }
         md.push('\n');
     }
-
-    md.push_str("## Verification\n\n");
-    md.push_str(
-        "Each metric against its exact solution or publication (`reference`, which also names the source of \
-                 the threshold). Figures and CSVs of each problem are in `verification/<problem>/`.\n\n",
-    );
-    md.push_str("| problem | scheme | resolution | metric | value | threshold | reference | pass |\n");
-    md.push_str("| --- | --- | ---: | --- | ---: | ---: | --- | --- |\n");
-    for r in &v.results {
-        let threshold = match (r.threshold, r.goal) {
-            (Some(t), Goal::AtMost) => format!("≤ {t:.3e}"),
-            (Some(t), Goal::AtLeast) => format!("≥ {t:.3e}"),
-            (None, _) => String::new(),
-        };
-        let pass = match (r.threshold, r.pass) {
-            (None, _) => "",
-            (Some(_), true) => "yes",
-            (Some(_), false) => "**no**",
-        };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | `{}` | {:.4e} | {threshold} | {} | {pass} |",
-            r.problem,
-            r.scheme,
-            r.resolution,
-            cell(&r.metric),
-            r.value,
-            cell(&r.reference)
-        );
-    }
-    for f in &v.failures {
-        let _ = writeln!(md, "\n**{} did not run**: {}", f.problem, cell(&f.error));
-    }
-    md.push('\n');
 
     md.push_str("## Speed against error\n\n");
     md.push_str(
@@ -265,8 +248,76 @@ pub fn markdown(report: &Report, out: &Path) -> String {
     md
 }
 
+/// `verification.md`: every metric against its exact solution or publication.
+pub fn verification_table(report: &Report) -> String {
+    let v = &report.metrics.verification;
+    let mut md = String::from("# Verification: every metric\n\n");
+    md.push_str(
+        "Each metric against its exact solution or publication (`reference`, which also names the source of \
+         the threshold). Figures and CSVs of each problem are in `verification/<problem>/`; the summary is in \
+         [`README.md`](README.md).\n\n",
+    );
+    md.push_str("| problem | scheme | resolution | metric | value | threshold | reference | pass |\n");
+    md.push_str("| --- | --- | ---: | --- | ---: | ---: | --- | --- |\n");
+    for r in &v.results {
+        let threshold = match (r.threshold, r.goal) {
+            (Some(t), Goal::AtMost) => format!("≤ {t:.3e}"),
+            (Some(t), Goal::AtLeast) => format!("≥ {t:.3e}"),
+            (None, _) => String::new(),
+        };
+        let pass = match (r.threshold, r.pass) {
+            (None, _) => "",
+            (Some(_), true) => "yes",
+            (Some(_), false) => "**no**",
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | `{}` | {:.4e} | {threshold} | {} | {pass} |",
+            r.problem,
+            r.scheme,
+            r.resolution,
+            cell(&r.metric),
+            r.value,
+            cell(&r.reference)
+        );
+    }
+    for f in &v.failures {
+        let _ = writeln!(md, "\n**{} did not run**: {}", f.problem, cell(&f.error));
+    }
+    md
+}
+
+/// One line per galaxy run: its conserved-quantity thresholds met, L/L0 at the end and its cost.
+fn galaxy_summary(report: &Report) -> String {
+    if report.galaxy_runs.is_empty() && report.metrics.galaxy_failures.is_empty() {
+        return String::new();
+    }
+    let mut md = String::from(
+        "| galaxy run | scheme | N | conserved quantities | L(end)/L0 | wall s | particle-steps/s |\n\
+         | --- | --- | ---: | --- | ---: | ---: | ---: |\n",
+    );
+    for run in &report.galaxy_runs {
+        let r = &run.result;
+        let checked = run.drift.iter().filter(|d| d.threshold.is_some()).count();
+        let met = run.drift.iter().filter(|d| d.threshold.is_some() && d.pass).count();
+        let verdict = if met == checked { format!("all {checked} met") } else { format!("**{met} of {checked} met**") };
+        let _ = writeln!(
+            md,
+            "| `{}` | {} | {} | {verdict} | {:.4} | {:.1} | {:.2e} |",
+            r.name, run.scheme, r.particles, r.l_end_over_l0, r.wall_seconds, r.particle_steps_per_second
+        );
+    }
+    for f in &report.metrics.galaxy_failures {
+        let _ = writeln!(md, "| `{}` | | | **did not run** | | | |", f.problem);
+    }
+    md.push('\n');
+    md
+}
+
 /// The closing section: what is where.
 const FILES: &str = "## Files\n\n\
+- `verification.md`: every verification metric with its threshold and source;\n\
+- `summary.png`: every problem's headline error against wall time;\n\
 - `metrics.json`: every number above (`feather-verify/1` fields at the top level; `galaxy`, `benchmarks`, \
 `state_hashes` and `provenance` besides);\n\
 - `verification/<problem>/`: each problem's figures and CSVs, and per run its resolved scene \
