@@ -13,7 +13,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 baseline=benchmarks/callgrind_baseline.txt
 command -v valgrind >/dev/null || { echo "valgrind is not installed (apt-get install valgrind)"; exit 1; }
-cargo build --release -q -p feather-benchmarks --example workload
+# --workspace: the feature set of `cargo test --workspace --release`, so a tested build is reused.
+cargo build --release -q --workspace --example workload
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 valgrind --tool=callgrind --callgrind-out-file="$work/callgrind.out" target/release/examples/workload >/dev/null 2>"$work/log"

@@ -90,3 +90,24 @@ fn resume_from_a_damaged_checkpoint_or_snapshot_is_code_2_naming_the_file() {
         assert!(!stderr.contains("panicked"), "{name}: {stderr}");
     }
 }
+
+/// A scene asking for HDF5 snapshots, run by a build without the `hdf5`
+/// feature, is refused before it starts with code 2 and one line naming the feature.
+#[cfg(not(feature = "hdf5"))]
+#[test]
+fn hdf5_snapshots_without_the_feature_are_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let scene = include_str!("../../scenes/kelvin_helmholtz_hdf5.toml");
+    let path = dir.path().join("hdf5.toml");
+    std::fs::write(&path, scene).unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_feather"))
+        .args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "stderr: {stderr}");
+    assert!(stderr.contains("feather-verify/hdf5"), "stderr: {stderr}");
+    assert!(!out.exists(), "the run started");
+}

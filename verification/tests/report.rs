@@ -1,22 +1,24 @@
 //! `feather report` on a tiny plan: two reports from the same code on 1 and 2
 //! threads carry identical metrics and final-state hashes apart from timings,
 //! and the report's structure (its files and the README's headings) is pinned.
-//! `feather compare` on a pair of metric files where one metric regresses.
+//! `feather compare` on a pair of metric files where one metric regresses. The
+//! project README's results table is the summary of the committed baseline.
 
 use feather::scene::{InitialConditions, SchemeChoice};
 use feather_verify::metric::MetricKind;
 use feather_verify::problem::Mode;
 use feather_verify::report::{write_report, ReportMetrics, ReportPlan};
+use feather_verify::summary::{block_of, readme_block};
 use std::path::Path;
 use std::process::Command;
 
-/// Two cheap problems, a 400-particle galaxy to 15 Myr, a two-case study at
+/// Two cheap problems (colliding flows, orbits), a 400-particle galaxy to 15 Myr, a two-case study at
 /// N = 300 to 7.6 Myr, hot loops at N = 2000.
 fn tiny_plan() -> ReportPlan {
     let mut plan = ReportPlan::quick(vec![SchemeChoice::Sph, SchemeChoice::Rpsph]);
     plan.name = "tiny".to_string();
     plan.verify_mode = Mode::Quick;
-    plan.problems = vec!["lattice_noise".to_string(), "orbits".to_string()];
+    plan.problems = vec!["colliding_mach30".to_string(), "orbits".to_string()];
     let scene = &mut plan.galaxy[0];
     if let InitialConditions::Disk(disk) = &mut scene.initial_conditions {
         disk.particles = 400;
@@ -84,10 +86,12 @@ fn reports_on_one_and_two_threads_agree_apart_from_timings() {
     assert_eq!(b.provenance.as_ref().unwrap().threads, 2);
     assert!(!a.verification.results.is_empty() && !a.galaxy.is_empty() && !a.benchmarks.is_empty());
     assert!(a.verification.failures.is_empty() && a.galaxy_failures.is_empty());
-    // Two lattice runs per scheme and setting, the orbit runs and the two galaxy runs.
+    // Three colliding-flow runs per scheme, the orbit runs and the galaxy runs.
     assert!(a.state_hashes.len() > 10, "{:?}", a.state_hashes);
     assert_eq!(a.state_hashes, b.state_hashes);
-    assert_eq!(without_timings(a), without_timings(b));
+    // As JSON, so that quantities that could not be measured (NaN, written as null) compare equal.
+    let json = |m: ReportMetrics| serde_json::to_string(&without_timings(m)).unwrap();
+    assert_eq!(json(a), json(b));
 
     let readme = std::fs::read_to_string(one.join("README.md")).unwrap();
     let headings: Vec<&str> = readme.lines().filter(|l| l.starts_with('#')).collect();
@@ -141,4 +145,16 @@ fn compare_exits_nonzero_on_a_regression_and_zero_within_tolerance() {
     assert_eq!(code, Some(0), "{table}");
     let (code, _) = compare(&dir.path().join("absent.json"), &[]);
     assert_eq!(code, Some(2));
+}
+
+#[test]
+fn the_readme_results_table_is_the_summary_of_the_committed_baseline() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let metrics = ReportMetrics::read(&root.join("results/report_quick/metrics.json")).unwrap();
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    assert_eq!(
+        block_of(&readme),
+        Some(readme_block(&metrics).as_str()),
+        "README.md's table is stale: `feather summary results/report_quick/metrics.json --readme README.md`"
+    );
 }
