@@ -13,7 +13,7 @@ use feather::active::Active;
 use feather::eos::Isothermal;
 use feather::hydro::{compute_density, compute_forces, ForceModel};
 use feather::integrate::{Simulation, TimeStepping};
-use feather::kernel::CubicSpline2D;
+use feather::kernel::SceneKernel;
 use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use feather::scheme::{RelativePressureSph, StandardSph};
 use feather::smoothing::NeighbourCountRule;
@@ -54,7 +54,7 @@ fn bench_neighbour_search(
 
 fn uniform_box(c: &mut Criterion) {
     for n in sizes() {
-        let mut sim = box_simulation(n, StandardSph);
+        let mut sim = box_simulation(n, SceneKernel::CubicSpline, StandardSph);
         let n = sim.particles.len();
         {
             let mut group = group_settings(c, "neighbours", n);
@@ -64,7 +64,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "density", n);
             group.bench_function(BenchmarkId::new("cubic_spline", n), |b| {
-                b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D, Active::All))
+                b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, Active::All))
             });
             let position: Vec<[f32; 2]> = particles.position.iter().map(|p| [p.x as f32, p.y as f32]).collect();
             let mass: Vec<f32> = particles.mass.iter().map(|&m| m as f32).collect();
@@ -81,7 +81,10 @@ fn uniform_box(c: &mut Criterion) {
             let mut group = group_settings(c, "force", n);
             let velocity = sim.particles.velocity.clone();
             let mut pair_particles = Vec::new();
-            let (sph, rpsph) = (box_model(StandardSph), box_model(RelativePressureSph));
+            let (sph, rpsph) = (
+                box_model(SceneKernel::CubicSpline, StandardSph),
+                box_model(SceneKernel::CubicSpline, RelativePressureSph),
+            );
             group.bench_function(BenchmarkId::new("sph_monaghan", n), |b| {
                 b.iter(|| {
                     compute_forces(
@@ -125,7 +128,7 @@ fn galaxy_disk(c: &mut Criterion) {
     let (particles, domain, galaxy, time) = evolved_disk(50_000, 15.0);
     let n = particles.len();
     let model = ForceModel {
-        kernel: CubicSpline2D,
+        kernel: SceneKernel::CubicSpline,
         scheme: StandardSph,
         viscosity: VISCOSITY,
         eos: Isothermal { sound_speed: feather::eos::sound_speed_of_temperature(25_000.0) },
@@ -138,7 +141,7 @@ fn galaxy_disk(c: &mut Criterion) {
     bench_neighbour_search(&mut group, BenchmarkId::new("grid_and_pairs", n), &sim.particles, &sim.domain);
     let mut particles = sim.particles.clone();
     group.bench_function(BenchmarkId::new("density", n), |b| {
-        b.iter(|| compute_density(&mut particles, sim.lists(), CubicSpline2D, Active::All))
+        b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, Active::All))
     });
     let dt = sim.time_step().dt;
     group.bench_function(BenchmarkId::new("sph_kdk_step", n), |b| b.iter(|| sim.step(dt).expect("step")));

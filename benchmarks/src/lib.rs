@@ -9,7 +9,7 @@ use feather::eos::Isothermal;
 use feather::hydro::{compute_density, compute_forces, ForceModel};
 use feather::ic::lattice::{Lattice, LatticeKind};
 use feather::integrate::{Simulation, TimeStepping};
-use feather::kernel::{CubicSpline2D, Kernel};
+use feather::kernel::{Kernel, SceneKernel};
 use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use feather::particles::Particles;
 use feather::potential::{NoPotential, SpiralGalaxy};
@@ -36,25 +36,31 @@ pub fn uniform_box(n: usize) -> (Particles, Domain) {
     (particles, Domain::periodic_box([0.0, 0.0], [1.0, 1.0]))
 }
 
-/// The uniform box's force model with `scheme`: isothermal c_s = 1, Monaghan viscosity, no potential.
-pub fn box_model<S: Scheme>(scheme: S) -> ForceModel<CubicSpline2D, S, MonaghanViscosity, Isothermal, NoPotential> {
-    ForceModel {
-        kernel: CubicSpline2D,
-        scheme,
-        viscosity: VISCOSITY,
-        eos: Isothermal { sound_speed: 1.0 },
-        potential: NoPotential,
-    }
+/// The uniform box's force model with `kernel` and `scheme`: isothermal c_s = 1,
+/// Monaghan viscosity, no potential.
+pub fn box_model<S: Scheme>(
+    kernel: SceneKernel,
+    scheme: S,
+) -> ForceModel<SceneKernel, S, MonaghanViscosity, Isothermal, NoPotential> {
+    ForceModel { kernel, scheme, viscosity: VISCOSITY, eos: Isothermal { sound_speed: 1.0 }, potential: NoPotential }
 }
 
-/// A simulation of the uniform box with `scheme`, isothermal c_s = 1.
+/// A simulation of the uniform box with `kernel` and `scheme`, isothermal c_s = 1.
 pub fn box_simulation<S: Scheme>(
     n: usize,
+    kernel: SceneKernel,
     scheme: S,
-) -> Simulation<CubicSpline2D, S, MonaghanViscosity, Isothermal, NoPotential> {
+) -> Simulation<SceneKernel, S, MonaghanViscosity, Isothermal, NoPotential> {
     let (particles, domain) = uniform_box(n);
-    Simulation::new(particles, domain, box_model(scheme), NeighbourCountRule::default(), TimeStepping::default(), 0.0)
-        .expect("the benchmark box is a valid initial state")
+    Simulation::new(
+        particles,
+        domain,
+        box_model(kernel, scheme),
+        NeighbourCountRule::default(),
+        TimeStepping::default(),
+        0.0,
+    )
+    .expect("the benchmark box is a valid initial state")
 }
 
 /// The neighbour search of every step: grid build and pair lists; returns the pair count.
@@ -64,8 +70,8 @@ pub fn neighbour_search(
     particles: &Particles,
     domain: &Domain,
 ) -> usize {
-    grid.build(&particles.position, &particles.h, CubicSpline2D::SUPPORT, domain);
-    lists.build(grid, &particles.position, &particles.h, CubicSpline2D::SUPPORT);
+    grid.build(&particles.position, &particles.h, SceneKernel::SUPPORT, domain);
+    lists.build(grid, &particles.position, &particles.h, SceneKernel::SUPPORT);
     lists.total_pairs()
 }
 
@@ -86,7 +92,7 @@ pub struct KernelTiming {
 /// one call to warm the caches. A summary for reports; criterion's statistics
 /// are in the benches.
 pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
-    let mut sim = box_simulation(n, StandardSph);
+    let mut sim = box_simulation(n, SceneKernel::CubicSpline, StandardSph);
     let particles_len = sim.particles.len();
     let timing = |kernel, scheme, f: &mut dyn FnMut()| {
         f();
@@ -111,12 +117,15 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
     let mut particles = sim.particles.clone();
     let velocity = sim.particles.velocity.clone();
     let mut pair_particles = Vec::new();
-    let (sph, rpsph) = (box_model(StandardSph), box_model(RelativePressureSph));
+    let (sph, rpsph) =
+        (box_model(SceneKernel::CubicSpline, StandardSph), box_model(SceneKernel::CubicSpline, RelativePressureSph));
     let mut timings = vec![
         timing("neighbour_search", "-", &mut || {
             neighbour_search(&mut grid, &mut lists, &sim.particles, &sim.domain);
         }),
-        timing("density", "-", &mut || compute_density(&mut particles, sim.lists(), CubicSpline2D, Active::All)),
+        timing("density", "-", &mut || {
+            compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, Active::All)
+        }),
         timing("force", "sph", &mut || {
             compute_forces(
                 &mut particles,

@@ -8,7 +8,7 @@
 use crate::active::{evaluate, evaluate_with, Active};
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
-use crate::kernel::Kernel;
+use crate::kernel::{with_shape, Kernel};
 use crate::neighbours::NeighbourLists;
 use crate::pair_block::{NeighbourBlock, PairModel, PairParticle, PairSums};
 use crate::particles::Particles;
@@ -21,6 +21,11 @@ use rayon::prelude::*;
 /// with the r_ij the neighbour lists hold, for the `active` particles. Also
 /// records their neighbour counts N_i.
 pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, kernel: K, active: Active<'_>) {
+    with_shape!(kernel, |shape| density_with_shape(particles, lists, shape, active))
+}
+
+/// [`compute_density`] with a kernel of a fixed shape.
+fn density_with_shape<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, kernel: K, active: Active<'_>) {
     let Particles { mass, h, density, neighbour_count, .. } = particles;
     let (mass, h) = (&*mass, &*h);
     let sum = |i: usize| {

@@ -12,7 +12,7 @@
 
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
-use crate::kernel::Kernel;
+use crate::kernel::{with_shape, Kernel};
 use crate::scheme::{Scheme, Viscosity};
 use nalgebra::Vector2;
 
@@ -107,9 +107,26 @@ impl Default for NeighbourBlock {
 
 impl NeighbourBlock {
     /// Adds the pair terms of `centre` with every neighbour in `neighbours` (any
-    /// length) to `sums`, block by block, in list order.
-    #[allow(clippy::too_many_arguments)]
+    /// length) to `sums`, block by block, in list order, with the pair loop
+    /// compiled for the model's kernel shape.
     pub fn accumulate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+        &mut self,
+        centre: &PairParticle,
+        neighbours: &[u32],
+        particles: &[PairParticle],
+        domain: &Domain,
+        model: &PairModel<K, S, V>,
+        sums: &mut PairSums,
+    ) {
+        let PairModel { kernel, scheme, viscosity } = *model;
+        with_shape!(kernel, |shape| {
+            let model = PairModel { kernel: shape, scheme, viscosity };
+            self.accumulate_shape::<_, S, V, E>(centre, neighbours, particles, domain, &model, sums)
+        })
+    }
+
+    /// [`Self::accumulate`] with a kernel of a fixed shape.
+    fn accumulate_shape<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
         &mut self,
         centre: &PairParticle,
         neighbours: &[u32],
@@ -224,12 +241,12 @@ impl NeighbourBlock {
 mod tests {
     use super::*;
     use crate::eos::IdealGas;
-    use crate::kernel::CubicSpline2D;
+    use crate::kernel::SceneKernel;
     use crate::scheme::{BalsaraSwitch, MonaghanViscosity, StandardSph};
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    type Model = PairModel<CubicSpline2D, StandardSph, BalsaraSwitch<MonaghanViscosity>>;
+    type Model = PairModel<SceneKernel, StandardSph, BalsaraSwitch<MonaghanViscosity>>;
 
     fn random_particle(rng: &mut ChaCha8Rng) -> PairParticle {
         let h = rng.random_range(0.5..2.0);
@@ -248,22 +265,25 @@ mod tests {
         }
     }
 
-    fn model() -> Model {
-        PairModel {
-            kernel: CubicSpline2D,
-            scheme: StandardSph,
-            viscosity: BalsaraSwitch(MonaghanViscosity { alpha: 1.0, beta: 2.0 }),
-        }
+    fn model(kernel: SceneKernel) -> Model {
+        PairModel { kernel, scheme: StandardSph, viscosity: BalsaraSwitch(MonaghanViscosity { alpha: 1.0, beta: 2.0 }) }
     }
 
-    /// The AVX2 build of the pair loop gives the same bits as the baseline build,
-    /// which the thread- and machine-independence of the results relies on.
+    /// The AVX2 build of the pair loop gives the same bits as the baseline build
+    /// for every kernel, which the thread- and machine-independence of the
+    /// results relies on.
     #[test]
     fn avx2_and_baseline_pair_terms_are_identical() {
         if !std::arch::is_x86_feature_detected!("avx2") {
             eprintln!("no AVX2 on this CPU: nothing to compare");
             return;
         }
+        for kernel in SceneKernel::ALL {
+            avx2_and_baseline_agree(kernel);
+        }
+    }
+
+    fn avx2_and_baseline_agree(kernel: SceneKernel) {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let particles: Vec<PairParticle> = (0..BLOCK).map(|_| random_particle(&mut rng)).collect();
         let neighbours: Vec<u32> = (0..BLOCK as u32).collect();
@@ -272,14 +292,14 @@ mod tests {
         let (mut baseline, mut avx2) = (NeighbourBlock::default(), NeighbourBlock::default());
         baseline.gather(&centre, &neighbours, &particles, &domain);
         avx2.gather(&centre, &neighbours, &particles, &domain);
-        baseline.evaluate::<_, _, _, IdealGas>(&centre, &model());
-        // SAFETY: AVX2 support was checked above.
-        unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas>(&centre, &model()) };
+        baseline.evaluate::<_, _, _, IdealGas>(&centre, &model(kernel));
+        // SAFETY: the caller checked AVX2 support.
+        unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas>(&centre, &model(kernel)) };
         for k in 0..BLOCK {
             for (a, b) in
                 [(baseline.ax, avx2.ax), (baseline.ay, avx2.ay), (baseline.du, avx2.du), (baseline.mu, avx2.mu)]
             {
-                assert_eq!(a[k].to_bits(), b[k].to_bits(), "pair {k}");
+                assert_eq!(a[k].to_bits(), b[k].to_bits(), "{}: pair {k}", kernel.name());
             }
         }
         assert!(baseline.ax.iter().any(|&a| a != 0.0), "the test pairs must interact");
@@ -293,7 +313,14 @@ mod tests {
         let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
         let mut block = NeighbourBlock::default();
         let mut sums = PairSums::default();
-        block.accumulate::<_, _, _, IdealGas>(&centre, &[0], &[centre], &domain, &model(), &mut sums);
+        block.accumulate::<_, _, _, IdealGas>(
+            &centre,
+            &[0],
+            &[centre],
+            &domain,
+            &model(SceneKernel::WendlandC4),
+            &mut sums,
+        );
         assert_eq!((sums.acceleration, sums.energy_rate, sums.max_mu), (Vector2::zeros(), 0.0, 0.0));
     }
 }

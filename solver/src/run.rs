@@ -14,12 +14,12 @@ use crate::ic::shock_tube::{ShockTube, Side};
 use crate::ic::vortex::GreshoVortex;
 use crate::integrate::{RunError, Simulation};
 use crate::io::output::{read_checkpoint, read_snapshot, RunOutput};
-use crate::kernel::{CubicSpline2D, Kernel};
+use crate::kernel::Kernel;
 use crate::particles::Particles;
 use crate::potential::{ExternalPotential, ScenePotential};
 use crate::scene::{
-    EosChoice, IdealGasParameters, InitialConditions, KernelChoice, LatticeConditions, MonaghanParameters,
-    PotentialChoice, Scene, SchemeChoice, SideConditions, ViscosityChoice,
+    EosChoice, IdealGasParameters, InitialConditions, LatticeConditions, MonaghanParameters, PotentialChoice, Scene,
+    SchemeChoice, SideConditions, ViscosityChoice,
 };
 use crate::scheme::{
     BalsaraSwitch, MonaghanViscosity, NoViscosity, RelativePressureSph, Scheme, StandardSph, Viscosity,
@@ -262,10 +262,10 @@ pub fn run_scene_observed(
     options: &RunOptions,
     observer: Observer<'_>,
 ) -> Result<RunSummary, RunFailure> {
-    let KernelChoice::CubicSpline = scene.hydro.kernel;
+    let kernel = scene.hydro.kernel;
     rayon::scope(|_| match scene.hydro.scheme {
-        SchemeChoice::Sph => with_scheme(scene, options, observer, CubicSpline2D, StandardSph),
-        SchemeChoice::Rpsph => with_scheme(scene, options, observer, CubicSpline2D, RelativePressureSph),
+        SchemeChoice::Sph => with_scheme(scene, options, observer, kernel, StandardSph),
+        SchemeChoice::Rpsph => with_scheme(scene, options, observer, kernel, RelativePressureSph),
     })
 }
 

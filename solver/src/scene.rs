@@ -13,6 +13,7 @@ use crate::ic::disk::Placement;
 use crate::ic::lattice::LatticeKind;
 use crate::ic::shear_layers::Layer;
 use crate::integrate::{IndividualSteps, TimeStepping};
+use crate::kernel::SceneKernel;
 use crate::potential::SpiralGalaxy;
 use crate::smoothing::NeighbourCountRule;
 use serde::{Deserialize, Serialize};
@@ -311,13 +312,6 @@ pub enum SchemeChoice {
     Rpsph,
 }
 
-/// Smoothing kernel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum KernelChoice {
-    CubicSpline,
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Hydro {
@@ -328,12 +322,12 @@ pub struct Hydro {
     /// equation of state and smoothing are not used.
     pub enabled: bool,
     pub scheme: SchemeChoice,
-    pub kernel: KernelChoice,
+    pub kernel: SceneKernel,
 }
 
 impl Default for Hydro {
     fn default() -> Self {
-        Self { enabled: true, scheme: SchemeChoice::Sph, kernel: KernelChoice::CubicSpline }
+        Self { enabled: true, scheme: SchemeChoice::Sph, kernel: SceneKernel::CubicSpline }
     }
 }
 

@@ -7,7 +7,7 @@ use feather::eos::{IdealGas, Isothermal};
 use feather::hydro::ForceModel;
 use feather::ic::lattice::{Lattice, LatticeKind};
 use feather::integrate::{Simulation, TimeStepping};
-use feather::kernel::CubicSpline2D;
+use feather::kernel::{Kernel, SceneKernel};
 use feather::particles::Particles;
 use feather::potential::NoPotential;
 use feather::scheme::{MonaghanViscosity, RelativePressureSph, Scheme, StandardSph};
@@ -16,14 +16,16 @@ use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn model<S: Scheme, E>(scheme: S, eos: E) -> ForceModel<CubicSpline2D, S, MonaghanViscosity, E, NoPotential> {
-    ForceModel {
-        kernel: CubicSpline2D,
-        scheme,
-        viscosity: MonaghanViscosity { alpha: 1.0, beta: 2.0 },
-        eos,
-        potential: NoPotential,
-    }
+fn model<S: Scheme, E>(scheme: S, eos: E) -> ForceModel<SceneKernel, S, MonaghanViscosity, E, NoPotential> {
+    with_kernel(SceneKernel::CubicSpline, scheme, eos)
+}
+
+fn with_kernel<K: Kernel, S: Scheme, E>(
+    kernel: K,
+    scheme: S,
+    eos: E,
+) -> ForceModel<K, S, MonaghanViscosity, E, NoPotential> {
+    ForceModel { kernel, scheme, viscosity: MonaghanViscosity { alpha: 1.0, beta: 2.0 }, eos, potential: NoPotential }
 }
 
 /// 600 particles at random positions, velocities, masses and internal energies in
@@ -40,17 +42,24 @@ fn random_particles(seed: u64) -> Particles {
     Particles::new(position, velocity, mass, h, energy)
 }
 
-/// Standard SPH pair forces are antisymmetric and central: total momentum and
-/// angular momentum do not change, and with the energy equation the total energy
-/// rate sum m (v.a + du/dt) vanishes. Tolerance 1e-12 relative to sum |m a|:
-/// the sums cancel 600 x 30 terms of comparable size, round-off ~1e-15 each.
+/// Standard SPH pair forces are antisymmetric and central with every kernel:
+/// total momentum and angular momentum do not change, and with the energy
+/// equation the total energy rate sum m (v.a + du/dt) vanishes. Tolerance 1e-12
+/// relative to sum |m a|: the sums cancel 600 x 30 terms of comparable size,
+/// round-off ~1e-15 each.
 #[test]
 fn standard_sph_conserves_momentum_angular_momentum_and_energy() {
+    for kernel in SceneKernel::ALL {
+        conserves(kernel);
+    }
+}
+
+fn conserves(kernel: SceneKernel) {
     let domain = Domain::open_box([-5.0, -5.0], [5.0, 5.0]);
     let sim = Simulation::new(
         random_particles(7),
         domain,
-        model(StandardSph, IdealGas { gamma: 5.0 / 3.0 }),
+        with_kernel(kernel, StandardSph, IdealGas { gamma: 5.0 / 3.0 }),
         NeighbourCountRule::default(),
         TimeStepping::default(),
         0.0,
@@ -68,24 +77,28 @@ fn standard_sph_conserves_momentum_angular_momentum_and_energy() {
         torque_scale += p.position[i].norm() * f.norm();
         power_scale += p.velocity[i].norm() * f.norm() + (p.mass[i] * p.internal_energy_rate[i]).abs();
     }
+    let name = kernel.name();
     assert!(scale > 0.0);
-    assert!(force.norm() < 1e-12 * scale, "net force {force} vs {scale}");
-    assert!(torque.abs() < 1e-12 * torque_scale, "net torque {torque} vs {torque_scale}");
-    assert!(power.abs() < 1e-12 * power_scale, "energy rate {power} vs {power_scale}");
+    assert!(force.norm() < 1e-12 * scale, "{name}: net force {force} vs {scale}");
+    assert!(torque.abs() < 1e-12 * torque_scale, "{name}: net torque {torque} vs {torque_scale}");
+    assert!(power.abs() < 1e-12 * power_scale, "{name}: energy rate {power} vs {power_scale}");
 }
 
-/// rpSPH's pressure term vanishes where pressure is uniform: on a uniform periodic
-/// lattice |a| < 1e-12 c_s^2 / h (the bound; round-off in rho is ~1e-16).
+/// rpSPH's pressure term vanishes where pressure is uniform, with every kernel:
+/// on a uniform periodic lattice |a| < 1e-12 c_s^2 / h (the bound;
+/// round-off in rho is ~1e-16).
 #[test]
 fn rpsph_gives_zero_force_on_uniform_lattice() {
-    for kind in [LatticeKind::Square, LatticeKind::Hexagonal] {
+    for (kind, kernel) in
+        [LatticeKind::Square, LatticeKind::Hexagonal].into_iter().flat_map(|k| SceneKernel::ALL.map(|s| (k, s)))
+    {
         let lattice = Lattice { kind, nx: 40, density: 1.0, jitter: 0.0, seed: 0 };
         let particles = lattice.build([0.0, 0.0], [1.0, 1.0], 32.0);
         let cs = 1.0;
         let sim = Simulation::new(
             particles,
             Domain::periodic_box([0.0, 0.0], [1.0, 1.0]),
-            model(RelativePressureSph, Isothermal { sound_speed: cs }),
+            with_kernel(kernel, RelativePressureSph, Isothermal { sound_speed: cs }),
             NeighbourCountRule::default(),
             TimeStepping::default(),
             0.0,
@@ -95,7 +108,8 @@ fn rpsph_gives_zero_force_on_uniform_lattice() {
         for i in 0..p.len() {
             assert!(
                 p.acceleration[i].norm() < 1e-12 * cs * cs / p.h[i],
-                "{kind:?}: |a| = {}",
+                "{kind:?}, {}: |a| = {}",
+                kernel.name(),
                 p.acceleration[i].norm()
             );
         }

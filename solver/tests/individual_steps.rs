@@ -5,6 +5,7 @@
 
 mod support;
 
+use feather::kernel::SceneKernel;
 use feather::run::{run_scene, RunOptions, RunSummary};
 use feather::scene::{MonaghanParameters, Scene, ViscosityChoice};
 use std::path::Path;
@@ -84,12 +85,16 @@ fn with_every_particle_in_bin_0_a_block_is_the_global_step() {
 #[test]
 fn individual_steps_are_bit_identical_for_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = sedov("steps = \"individual\"");
-    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
-    let a = run_with_threads(&scene, 1, &one).unwrap();
-    let b = run_with_threads(&scene, 2, &two).unwrap();
-    assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
-    same_files(&one, &two, &["snapshot_0001.npz", "snapshot_0002.npz", "conserved.csv"]);
+    for kernel in [SceneKernel::CubicSpline, SceneKernel::WendlandC2] {
+        let mut scene = sedov("steps = \"individual\"");
+        scene.hydro.kernel = kernel;
+        let (one, two) =
+            (dir.path().join(format!("one-{}", kernel.name())), dir.path().join(format!("two-{}", kernel.name())));
+        let a = run_with_threads(&scene, 1, &one).unwrap();
+        let b = run_with_threads(&scene, 2, &two).unwrap();
+        assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
+        same_files(&one, &two, &["snapshot_0001.npz", "snapshot_0002.npz", "conserved.csv"]);
+    }
 }
 
 /// The explosion's hot centre needs steps far shorter than the cold gas around

@@ -42,6 +42,7 @@ const CASES: &[(&str, &str, &str)] = &[
     ("domain of one axis", "max = [1.0, 1.0]", "max = [1.0]"),
     ("missing time section", "[time]\nend = 0.1", ""),
     ("unknown scheme", "[time]", "[hydro]\nscheme = \"sph2\"\n[time]"),
+    ("unknown kernel", "[time]", "[hydro]\nkernel = \"wendland_c5\"\n[time]"),
     ("negative viscosity", "[time]", "[viscosity]\nkind = \"monaghan\"\nalpha = -1.0\n[time]"),
     ("neighbour bounds reversed", "[time]", "[smoothing]\nn_min = 40\nn_max = 30\n[time]"),
     ("zero time-step floor", "end = 0.1", "end = 0.1\ndt_min = 0.0"),

@@ -14,7 +14,7 @@
 
 use crate::active::{evaluate, Active};
 use crate::domain::Domain;
-use crate::kernel::Kernel;
+use crate::kernel::{with_shape, Kernel};
 use crate::neighbours::NeighbourLists;
 use crate::particles::Particles;
 use crate::scheme::Viscosity;
@@ -42,6 +42,19 @@ impl<V: Viscosity> Viscosity for BalsaraSwitch<V> {
 /// (their densities, sound speeds and neighbour lists must be current); the
 /// other entries of `switch` keep their values.
 pub fn compute_shear_switch<K: Kernel>(
+    switch: &mut Vec<f64>,
+    particles: &Particles,
+    velocity: &[Vector2<f64>],
+    lists: &NeighbourLists,
+    domain: &Domain,
+    kernel: K,
+    active: Active<'_>,
+) {
+    with_shape!(kernel, |shape| switch_with_shape(switch, particles, velocity, lists, domain, shape, active))
+}
+
+/// [`compute_shear_switch`] with a kernel of a fixed shape.
+fn switch_with_shape<K: Kernel>(
     switch: &mut Vec<f64>,
     particles: &Particles,
     velocity: &[Vector2<f64>],
