@@ -28,7 +28,14 @@ from swiftsimio.visualisation.projection import project_gas
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-SWIFT_CUBIC_SPLINE_GAMMA_2D = 1.825742
+# SWIFT's 2D kernel_gamma (support over smoothing length) of each feather kernel:
+# Dehnen & Aly (2012), table 1, H/sigma for nu = 2.
+SWIFT_KERNEL_GAMMA_2D = {
+    "cubic_spline": 1.778002,
+    "wendland_c2": 1.897367,
+    "wendland_c4": 2.171239,
+    "wendland_c6": 2.415230,
+}
 UNIT_NAMES = {
     "Unit mass in cgs (U_M)",
     "Unit length in cgs (U_L)",
@@ -38,7 +45,7 @@ UNIT_NAMES = {
 }
 
 
-def check_against_npz(hdf5_path, npz_path, domain_min):
+def check_against_npz(hdf5_path, npz_path, domain_min, kernel_gamma):
     """The HDF5 snapshot holds the npz snapshot's state, in SWIFT's names and shapes."""
     npz = np.load(npz_path)
     with h5py.File(hdf5_path, "r") as f:
@@ -63,7 +70,7 @@ def check_against_npz(hdf5_path, npz_path, domain_min):
         if "internal_energy" in npz:
             assert np.array_equal(gas["InternalEnergies"][:], npz["internal_energy"])
         assert np.array_equal(gas["ParticleIDs"][:], npz["id"].astype(np.uint64) + 1)
-        h = gas["SmoothingLengths"][:] * SWIFT_CUBIC_SPLINE_GAMMA_2D / 2
+        h = gas["SmoothingLengths"][:] * kernel_gamma / 2
         assert np.allclose(h, npz["h"], rtol=1e-15, atol=0), "SmoothingLengths is not 2 h / kernel_gamma"
     return n
 
@@ -75,11 +82,12 @@ def main():
     args = parser.parse_args()
     scene = tomllib.loads((args.run_dir / "used_scene.toml").read_text())
     domain_min = np.array(scene["domain"]["min"])
+    kernel_gamma = SWIFT_KERNEL_GAMMA_2D[scene["hydro"]["kernel"]]
     snapshots = sorted(args.run_dir.glob("snapshot_*.hdf5"))
     if not snapshots:
         sys.exit(f"error: no snapshot_*.hdf5 in {args.run_dir}")
     for path in snapshots:
-        n = check_against_npz(path, path.with_suffix(".npz"), domain_min)
+        n = check_against_npz(path, path.with_suffix(".npz"), domain_min, kernel_gamma)
     print(f"(a) h5py: {len(snapshots)} snapshots of {n} particles equal their npz snapshots")
 
     last = snapshots[-1]

@@ -8,10 +8,12 @@
 //! has three entries (the third min(Lx, Ly), as SWIFT writes it in 2D), vectors
 //! are N x 3 with z = 0, and positions lie in [0, BoxSize), so they are shifted
 //! by the domain's lower corner. SWIFT's smoothing length is the kernel support
-//! over its `kernel_gamma` (1.825742 for the 2D cubic spline), which for
-//! feather's support 2h is 2h / 1.825742. Written only with the `hdf5` feature.
+//! over its 2D `kernel_gamma` (Dehnen & Aly 2012, table 1, H/sigma for nu = 2:
+//! 1.778002 for the cubic spline), which for feather's support 2h is
+//! 2h / kernel_gamma. Written only with the `hdf5` feature.
 
 use crate::hdf5_file::{create_file, Location, Native};
+use feather::kernel::SceneKernel;
 use feather::particles::Particles;
 use feather::run::Observation;
 use feather::scene::{EosChoice, PotentialChoice, Scene};
@@ -20,8 +22,16 @@ use std::path::{Path, PathBuf};
 /// SWIFT's particle types (gas, dark matter, background dark matter, sinks, stars, black holes, neutrinos).
 const PARTICLE_TYPES: usize = 7;
 
-/// SWIFT's `kernel_gamma` of the 2D cubic spline: support over smoothing length.
-const SWIFT_CUBIC_SPLINE_GAMMA_2D: f64 = 1.825742;
+/// SWIFT's 2D `kernel_gamma` of `kernel`, its support over its smoothing length
+/// (Dehnen & Aly 2012, table 1, H/sigma for nu = 2, as in SWIFT's `kernel_hydro.h`).
+pub fn swift_kernel_gamma_2d(kernel: SceneKernel) -> f64 {
+    match kernel {
+        SceneKernel::CubicSpline => 1.778002,
+        SceneKernel::WendlandC2 => 1.897367,
+        SceneKernel::WendlandC4 => 2.171239,
+        SceneKernel::WendlandC6 => 2.415230,
+    }
+}
 
 /// Centimetres in a kiloparsec (IAU 2015), the galaxy scenes' length unit.
 const KPC_CM: f64 = 3.085_677_581_491_367e21;
@@ -57,6 +67,8 @@ pub struct SnapshotFrame {
     pub units: Units,
     /// The ideal gas's adiabatic index, if the gas is ideal.
     pub gamma: Option<f64>,
+    /// SWIFT's kernel_gamma of the scene's kernel.
+    pub kernel_gamma: f64,
     pub run_name: String,
 }
 
@@ -71,6 +83,7 @@ impl SnapshotFrame {
             max: scene.domain.max,
             units: Units::of(scene),
             gamma,
+            kernel_gamma: swift_kernel_gamma_2d(scene.hydro.kernel),
             run_name: scene.name.clone(),
         }
     }
@@ -162,13 +175,13 @@ fn write_contents(file: &Location, p: &Particles, time: f64, frame: &SnapshotFra
     let vector = |v: &dyn Fn(usize) -> [f64; 3]| (0..n).flat_map(v).collect::<Vec<f64>>();
     let positions = vector(&|i| [p.position[i].x - frame.min[0], p.position[i].y - frame.min[1], 0.0]);
     let velocities = vector(&|i| [p.velocity[i].x, p.velocity[i].y, 0.0]);
-    let h: Vec<f64> = p.h.iter().map(|h| 2.0 * h / SWIFT_CUBIC_SPLINE_GAMMA_2D).collect();
+    let h: Vec<f64> = p.h.iter().map(|h| 2.0 * h / frame.kernel_gamma).collect();
     let field = |name, values, columns, exponents, description| Field { name, values, columns, exponents, description };
     for f in [
         field("Coordinates", &positions, 3, [0.0, 1.0, 0.0], "Positions of the particles (z = 0)"),
         field("Velocities", &velocities, 3, [0.0, 1.0, -1.0], "Velocities of the particles (z = 0)"),
         field("Masses", &p.mass, 1, [1.0, 0.0, 0.0], "Masses of the particles"),
-        field("SmoothingLengths", &h, 1, [0.0, 1.0, 0.0], "Kernel support over SWIFT's kernel_gamma (2D cubic spline)"),
+        field("SmoothingLengths", &h, 1, [0.0, 1.0, 0.0], "Kernel support over SWIFT's 2D kernel_gamma of the kernel"),
         field("Densities", &p.density, 1, [1.0, -2.0, 0.0], "Surface densities of the particles (2D: mass per area)"),
         field("Pressures", &p.pressure, 1, [1.0, 0.0, -2.0], "Pressures of the particles (2D: force per length)"),
         field(
