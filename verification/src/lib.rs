@@ -1,6 +1,7 @@
 //! Verification problems, exact reference solutions and metrics for feather.
 
 pub mod compare;
+pub mod configuration;
 pub mod csv;
 pub mod exact;
 pub mod galaxy;

@@ -2,6 +2,7 @@
 //! resolution, run it, measure against the reference, return metrics; and write
 //! the profile data (CSV) and a picture (PNG) so a person can look.
 
+use crate::configuration::SchemeConfig;
 use crate::metric::Metric;
 use feather::run::RunOptions;
 use feather::scene::{Scene, SchemeChoice, Steps};
@@ -29,7 +30,7 @@ impl Mode {
 #[derive(Debug, Clone)]
 pub struct Context {
     pub mode: Mode,
-    pub schemes: Vec<SchemeChoice>,
+    pub schemes: Vec<SchemeConfig>,
     /// The problem's own folder for CSV, PNG and resolved scene files.
     pub out_dir: PathBuf,
     /// How the problem's SPH runs step in time.

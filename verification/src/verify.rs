@@ -1,9 +1,9 @@
 //! `feather verify`: runs the problems, prints the table, writes the
 //! `feather-verify/1` JSON, and says whether everything passed.
 
+use crate::configuration::SchemeConfig;
 use crate::metric::Metric;
 use crate::problem::{Context, Mode, Problem, TimeSteps};
-use feather::scene::SchemeChoice;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -15,7 +15,7 @@ pub struct VerifyOptions {
     pub mode: Mode,
     /// Problem names to run; empty means all.
     pub only: Vec<String>,
-    pub schemes: Vec<SchemeChoice>,
+    pub schemes: Vec<SchemeConfig>,
     pub out_dir: PathBuf,
     pub time_steps: TimeSteps,
     /// Name every run as it starts, with its progress and time left.

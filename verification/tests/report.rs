@@ -5,6 +5,7 @@
 //! project README's results table is the summary of the committed baseline.
 
 use feather::scene::{InitialConditions, SchemeChoice};
+use feather_verify::configuration::SchemeConfig;
 use feather_verify::metric::MetricKind;
 use feather_verify::problem::Mode;
 use feather_verify::report::{write_report, ReportMetrics, ReportPlan};
@@ -15,7 +16,8 @@ use std::process::Command;
 /// Two cheap problems (colliding flows, orbits), a 400-particle galaxy to 15 Myr, a two-case study at
 /// N = 300 to 7.6 Myr, hot loops at N = 2000.
 fn tiny_plan() -> ReportPlan {
-    let mut plan = ReportPlan::quick(vec![SchemeChoice::Sph, SchemeChoice::Rpsph]);
+    let mut plan =
+        ReportPlan::quick(vec![SchemeConfig::plain(SchemeChoice::Sph), SchemeConfig::plain(SchemeChoice::Rpsph)]);
     plan.name = "tiny".to_string();
     plan.verify_mode = Mode::Quick;
     plan.problems = vec!["colliding_mach30".to_string(), "orbits".to_string()];

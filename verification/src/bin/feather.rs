@@ -2,8 +2,9 @@
 
 use clap::{Parser, Subcommand};
 use feather::run::{default_out_dir, run_scene_observed, RunFailure, RunOptions};
-use feather::scene::{PotentialChoice, Scene, SchemeChoice, Steps};
+use feather::scene::{PotentialChoice, Scene, Steps};
 use feather_verify::compare::{compare, Tolerances};
+use feather_verify::configuration::SchemeConfig;
 use feather_verify::galaxy::{run_galaxy, run_galaxy_observed, GalaxyError};
 use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
@@ -63,7 +64,7 @@ enum Command {
         /// Run only these problems (comma-separated names).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
-        /// Schemes to run (comma-separated: sph, rpsph).
+        /// Scheme configurations (comma-separated): sph or rpsph, then +ingredients (+wendland_c4, +n48).
         #[arg(long, value_delimiter = ',', default_value = "sph,rpsph")]
         schemes: Vec<String>,
         /// Write the results as feather-verify/1 JSON.
@@ -95,7 +96,7 @@ enum Command {
         /// Output folder (default: out/report-quick or out/report-full).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Schemes to run (comma-separated: sph, rpsph).
+        /// Scheme configurations (comma-separated): sph or rpsph, then +ingredients (+wendland_c4, +n48).
         #[arg(long, value_delimiter = ',', default_value = "sph,rpsph")]
         schemes: Vec<String>,
         /// Worker threads (default: all cores).
@@ -518,17 +519,15 @@ fn run(scene_path: Option<PathBuf>, out: Option<PathBuf>, threads: Option<usize>
     }
 }
 
-/// `--schemes` as scheme choices; Err is the exit code.
-fn parse_schemes(schemes: &[String]) -> Result<Vec<SchemeChoice>, ExitCode> {
+/// `--schemes` as scheme configurations; Err is the exit code.
+fn parse_schemes(schemes: &[String]) -> Result<Vec<SchemeConfig>, ExitCode> {
     schemes
         .iter()
-        .map(|s| match s.as_str() {
-            "sph" => Ok(SchemeChoice::Sph),
-            "rpsph" => Ok(SchemeChoice::Rpsph),
-            other => {
-                eprintln!("error: --schemes: unknown scheme `{other}`, expected `sph` or `rpsph`");
-                Err(ExitCode::from(2))
-            }
+        .map(|s| {
+            SchemeConfig::parse(s).map_err(|e| {
+                eprintln!("error: --schemes: {e}");
+                ExitCode::from(2)
+            })
         })
         .collect()
 }

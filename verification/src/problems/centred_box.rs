@@ -1,9 +1,10 @@
 //! What the ideal-gas problems centred in the periodic box [-0.5, 0.5]^2 (the
 //! Gresho vortex and the Sedov blast) share: their plan, run names and scene.
 
+use crate::configuration::SchemeConfig;
 use crate::problem::{scheme_name, ProblemError};
 use crate::problems::viscosity::ViscositySetting;
-use feather::scene::{Scene, SchemeChoice};
+use feather::scene::Scene;
 
 /// Adiabatic index of both problems.
 pub const GAMMA: f64 = 5.0 / 3.0;
@@ -16,8 +17,8 @@ pub struct Plan {
 }
 
 /// `sph_64_monaghan`: names a run's folder and files.
-pub fn case_name(scheme: SchemeChoice, resolution: usize, viscosity: &ViscositySetting) -> String {
-    format!("{}_{resolution}_{}", scheme_name(scheme), viscosity.label)
+pub fn case_name(scheme: &SchemeConfig, resolution: usize, viscosity: &ViscositySetting) -> String {
+    format!("{scheme}_{resolution}_{}", viscosity.label)
 }
 
 /// One run of `problem`: the initial conditions `kind` on a hexagonal lattice of `resolution`
@@ -35,7 +36,7 @@ impl BoxRun<'_> {
     /// The validated scene for `scheme`, `resolution` and `viscosity`.
     pub fn scene(
         &self,
-        scheme: SchemeChoice,
+        scheme: &SchemeConfig,
         resolution: usize,
         viscosity: &ViscositySetting,
     ) -> Result<Scene, ProblemError> {
@@ -74,11 +75,13 @@ snapshot_interval = {end:?}
             problem = self.problem,
             kind = self.kind,
             initial_conditions = self.initial_conditions,
-            scheme = scheme_name(scheme),
+            scheme = scheme_name(scheme.scheme),
             viscosity = viscosity.toml,
             end = self.end,
             time = self.time,
         );
-        Scene::from_toml_str(&text, &name).map_err(|e| ProblemError(format!("{}: bad scene: {e}", self.problem)))
+        let scene = Scene::from_toml_str(&text, &name)
+            .map_err(|e| ProblemError(format!("{}: bad scene: {e}", self.problem)))?;
+        scheme.configure(scene)
     }
 }

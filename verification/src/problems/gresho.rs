@@ -28,16 +28,17 @@
 //! particles, exact v_phi), `v_phi.png` (particles within r < 0.5 over the exact curve; a row per scheme, a
 //! column per resolution), and each run's output folder.
 
+use crate::configuration::SchemeConfig;
 use crate::csv;
 use crate::metric::{Cost, Metric, Row};
 use crate::plot::{write_png, Panel, Series, Style};
-use crate::problem::{scheme_name, Context, Mode, Problem, ProblemError};
+use crate::problem::{Context, Mode, Problem, ProblemError};
 use crate::problems::centred_box::{case_name, BoxRun, Plan};
 use crate::problems::viscosity::{ViscositySetting, BALSARA, MONAGHAN};
 use feather::ic::vortex::gresho_velocity;
 use feather::particles::Particles;
 use feather::run::run_scene_observed;
-use feather::scene::{Scene, SchemeChoice};
+use feather::scene::Scene;
 
 /// The Gresho–Chan vortex.
 pub struct Gresho;
@@ -73,7 +74,7 @@ fn plan(mode: Mode) -> Plan {
 }
 
 /// The validated scene of one run.
-fn scene(scheme: SchemeChoice, resolution: usize, viscosity: &ViscositySetting) -> Result<Scene, ProblemError> {
+fn scene(scheme: &SchemeConfig, resolution: usize, viscosity: &ViscositySetting) -> Result<Scene, ProblemError> {
     let run = BoxRun { problem: NAME, kind: "gresho_vortex", initial_conditions: "", time: "", end: END };
     run.scene(scheme, resolution, viscosity)
 }
@@ -100,7 +101,7 @@ fn angular_momentum(p: &Particles) -> f64 {
 
 /// Runs one case and keeps the particles at the end time.
 fn run_case(
-    scheme: SchemeChoice,
+    scheme: &SchemeConfig,
     resolution: usize,
     viscosity: &ViscositySetting,
     context: &Context,
@@ -148,12 +149,13 @@ fn run_plan(plan: &Plan, context: &Context) -> Result<Vec<Metric>, ProblemError>
     let reference = "exact steady state: the initial v_phi(r) (Gresho & Chan 1990)";
     let mut metrics = Vec::new();
     let mut panels = Vec::new();
-    for &scheme in &context.schemes {
+    for scheme in &context.schemes {
+        let label = scheme.name();
         for viscosity in &plan.viscosities {
             let mut previous: Option<(usize, f64)> = None;
             for &resolution in &plan.resolutions {
                 let run = run_case(scheme, resolution, viscosity, context)?;
-                let row = Row { problem: NAME, scheme: scheme_name(scheme), resolution, cost: run.cost };
+                let row = Row { problem: NAME, scheme: &label, resolution, cost: run.cost };
                 let name = |metric: &str| format!("{metric}[{}]", viscosity.label);
                 let l1 = l1_v_phi(&run.samples);
                 metrics.push(Metric::info(&row, &name("l1_v_phi"), l1, reference));

@@ -44,6 +44,7 @@
 //! `mode_amplitude.png` (log M against t, one panel per scheme and viscosity, with
 //! the linear-theory slope), `density_<case>_t<time>.png`, and each run's folder.
 
+use crate::configuration::SchemeConfig;
 use crate::csv;
 use crate::linear_stability::{convergence, Gas, ShearFlow};
 use crate::metric::{Cost, Metric, Row};
@@ -54,7 +55,7 @@ use feather::analysis::{surface_density_of_points, MapGrid};
 use feather::ic::shear_layers::{Layer, ShearLayers};
 use feather::particles::Particles;
 use feather::run::{run_scene_observed, Observation};
-use feather::scene::{Scene, SchemeChoice};
+use feather::scene::Scene;
 use nalgebra::Vector2;
 use std::f64::consts::PI;
 
@@ -190,7 +191,7 @@ impl Plan {
 /// One run: scheme, viscosity, resolution and seed.
 #[derive(Debug, Clone, Copy)]
 struct Case {
-    scheme: SchemeChoice,
+    scheme: SchemeConfig,
     viscosity: ViscositySetting,
     resolution: usize,
     seed: f64,
@@ -198,7 +199,7 @@ struct Case {
 
 impl Case {
     fn name(&self) -> String {
-        format!("{}_{}_n{}_seed{}", scheme_name(self.scheme), self.viscosity.label, self.resolution, self.seed)
+        format!("{}_{}_n{}_seed{}", self.scheme, self.viscosity.label, self.resolution, self.seed)
     }
 
     fn scene(&self, setup: &Setup, plan: &Plan) -> Result<Scene, ProblemError> {
@@ -244,12 +245,14 @@ snapshot_interval = 0.5
             rho_in = setup.inner.0,
             u_in = setup.inner.1,
             seed = self.seed,
-            scheme = scheme_name(self.scheme),
+            scheme = scheme_name(self.scheme.scheme),
             viscosity = self.viscosity.toml,
             eos = setup.eos,
             end = plan.end,
         );
-        Scene::from_toml_str(&text, &self.name()).map_err(|e| ProblemError(format!("{}: bad scene: {e}", setup.name)))
+        let scene = Scene::from_toml_str(&text, &self.name())
+            .map_err(|e| ProblemError(format!("{}: bad scene: {e}", setup.name)))?;
+        self.scheme.configure(scene)
     }
 }
 
@@ -363,13 +366,8 @@ fn run_case(
     let rows: Vec<Vec<f64>> = amplitude.iter().map(|&(t, m)| vec![t, m]).collect();
     csv::write(&context.out_dir.join(format!("mode_{name}.csv")), &["time", "amplitude"], &rows)?;
     for (time, map) in &maps {
-        let title = format!(
-            "{}: {} {} N = {}^2, t = {time}",
-            setup.name,
-            scheme_name(case.scheme),
-            case.viscosity.label,
-            case.resolution
-        );
+        let title =
+            format!("{}: {} {} N = {}^2, t = {time}", setup.name, case.scheme, case.viscosity.label, case.resolution);
         write_map_png(&context.out_dir.join(format!("density_{name}_t{time}.png")), map, &[], &title)
             .map_err(|e| ProblemError(format!("{}: {e}", setup.name)))?;
     }
@@ -424,12 +422,8 @@ fn run_problem(setup: &Setup, context: &Context) -> Result<Vec<Metric>, ProblemE
     );
     for (growth, fit) in &fitted {
         let case = growth.case;
-        let row = Row {
-            problem: setup.name,
-            scheme: scheme_name(case.scheme),
-            resolution: case.resolution,
-            cost: growth.cost,
-        };
+        let scheme = case.scheme.name();
+        let row = Row { problem: setup.name, scheme: &scheme, resolution: case.resolution, cost: growth.cost };
         let label = case.viscosity.label;
         let m0 = growth.amplitude[0].1;
         let peak = growth.amplitude.iter().map(|&(_, m)| m).fold(0.0, f64::max);
@@ -469,9 +463,7 @@ fn run_problem(setup: &Setup, context: &Context) -> Result<Vec<Metric>, ProblemE
         let row = Row { problem: setup.name, scheme: "best", resolution, cost: growth.cost };
         let source = format!(
             "{} (best: {} {}); issue target for the better scheme",
-            reference,
-            scheme_name(growth.case.scheme),
-            growth.case.viscosity.label
+            reference, growth.case.scheme, growth.case.viscosity.label
         );
         metrics.push(match TARGETS.iter().find(|(r, _)| *r == resolution) {
             Some(&(_, target)) => Metric::at_most(&row, "best_growth_rate_error", error, target, &source),
@@ -523,7 +515,7 @@ fn write_amplitude_plot(setup: &Setup, context: &Context, runs: &[Growth], sigma
                 });
             }
             panels.push(Panel {
-                title: format!("{}: {} {}", setup.name, scheme_name(scheme), viscosity.label),
+                title: format!("{}: {scheme} {}", setup.name, viscosity.label),
                 x_label: "t".to_string(),
                 y_label: "mode amplitude M".to_string(),
                 log_x: false,

@@ -23,7 +23,8 @@
 //! 22–42). Quick runs N_av = 32 with alpha = 0 and 1 to t = 3 (three sound-crossing times of the box; SPH's
 //! exact-lattice noise at N_av = 32 has grown to saturation by then); Full runs N_av = 20, 32, 48 with
 //! alpha = 0 and 1 to t = 10, since at N_av = 48 without viscosity the growth from round-off to saturation
-//! takes about 5 time units.
+//! takes about 5 time units. A scheme configuration's own neighbour number (`+n<N>`) gives way to the
+//! setting's N_av here; its kernel and formulation are kept.
 //!
 //! Metrics per scheme, lattice (exact or perturbed), N_av and alpha: `peak_specific_kinetic_energy` (a
 //! threshold of 1e-20 for rpSPH on the exact lattice, information otherwise), and, when both schemes run,
@@ -34,6 +35,7 @@
 //! `kinetic_energy.png` (one panel per setting, log y axis: a row per lattice and N_av, a column per alpha),
 //! and each run's output folder.
 
+use crate::configuration::SchemeConfig;
 use crate::csv;
 use crate::metric::{Cost, Metric, Row};
 use crate::plot::{write_png, Panel, Series, Style};
@@ -135,12 +137,13 @@ impl Setting {
     }
 
     /// `sph_exact_nav32_alpha1`: names the run's folder and CSV file.
-    fn case_name(&self, scheme: SchemeChoice) -> String {
-        format!("{}_{}_nav{}_alpha{}", scheme_name(scheme), self.start.name(), self.n_av, self.alpha)
+    fn case_name(&self, scheme: &SchemeConfig) -> String {
+        format!("{}_{}_nav{}_alpha{}", scheme.without_neighbours(), self.start.name(), self.n_av, self.alpha)
     }
 
-    /// The validated scene of this setting for `scheme`.
-    fn scene(&self, scheme: SchemeChoice, plan: &Plan) -> Result<Scene, ProblemError> {
+    /// The validated scene of this setting for `scheme`, whose neighbour number,
+    /// if it sets one, gives way to the setting's.
+    fn scene(&self, scheme: &SchemeConfig, plan: &Plan) -> Result<Scene, ProblemError> {
         let name = self.case_name(scheme);
         let viscosity = if self.alpha == 0.0 {
             "kind = \"none\"".to_string()
@@ -188,11 +191,12 @@ snapshot_interval = {end:?}
 "#,
             particles_across = plan.particles_across,
             jitter = self.start.jitter(),
-            scheme = scheme_name(scheme),
+            scheme = scheme_name(scheme.scheme),
             n_av = self.n_av,
             end = plan.end,
         );
-        Scene::from_toml_str(&text, &name).map_err(|e| ProblemError(format!("{NAME}: bad scene: {e}")))
+        let scene = Scene::from_toml_str(&text, &name).map_err(|e| ProblemError(format!("{NAME}: bad scene: {e}")))?;
+        scheme.without_neighbours().configure(scene)
     }
 }
 
@@ -209,7 +213,7 @@ impl Curve {
 }
 
 /// Runs the setting with `scheme` and writes its CSV file.
-fn run_case(setting: &Setting, scheme: SchemeChoice, plan: &Plan, context: &Context) -> Result<Curve, ProblemError> {
+fn run_case(setting: &Setting, scheme: &SchemeConfig, plan: &Plan, context: &Context) -> Result<Curve, ProblemError> {
     let mut scene = setting.scene(scheme, plan)?;
     context.apply_time_steps(&mut scene);
     let name = setting.case_name(scheme);
@@ -244,26 +248,22 @@ fn run_plan(plan: &Plan, context: &Context) -> Result<Vec<Metric>, ProblemError>
                 let setting = Setting { start, n_av, alpha };
                 let mut peaks = Vec::new();
                 let mut series = Vec::new();
-                for &scheme in &context.schemes {
+                for scheme in &context.schemes {
                     let curve = run_case(&setting, scheme, plan, context)?;
-                    let row = Row {
-                        problem: NAME,
-                        scheme: scheme_name(scheme),
-                        resolution: plan.particles_across,
-                        cost: curve.cost,
-                    };
+                    let name = scheme.name();
+                    let row = Row { problem: NAME, scheme: &name, resolution: plan.particles_across, cost: curve.cost };
                     metrics.push(peak_metric(&row, &setting, scheme, curve.peak()));
-                    peaks.push((scheme, curve.peak(), curve.cost));
+                    peaks.push((*scheme, curve.peak(), curve.cost));
                     series.push(Series {
-                        label: scheme_label(scheme).to_string(),
+                        label: scheme_label(scheme),
                         points: curve.points,
-                        style: match scheme {
+                        style: match scheme.scheme {
                             SchemeChoice::Sph => Style::Line,
                             SchemeChoice::Rpsph => Style::Dashed,
                         },
                     });
                 }
-                let find = |wanted: SchemeChoice| peaks.iter().find(|(s, _, _)| *s == wanted);
+                let find = |wanted| peaks.iter().find(|(s, _, _)| *s == SchemeConfig::plain(wanted));
                 if let (Some(&(_, sph, sph_cost)), Some(&(_, rpsph, rpsph_cost))) =
                     (find(SchemeChoice::Sph), find(SchemeChoice::Rpsph))
                 {
@@ -291,9 +291,9 @@ fn run_plan(plan: &Plan, context: &Context) -> Result<Vec<Metric>, ProblemError>
 }
 
 /// The peak metric: a round-off threshold for rpSPH on the exact lattice, information otherwise.
-fn peak_metric(row: &Row<'_>, setting: &Setting, scheme: SchemeChoice, peak: f64) -> Metric {
+fn peak_metric(row: &Row<'_>, setting: &Setting, scheme: &SchemeConfig, peak: f64) -> Metric {
     let metric = format!("peak_specific_kinetic_energy[{}]", setting.label());
-    match (scheme, setting.start) {
+    match (scheme.scheme, setting.start) {
         (SchemeChoice::Rpsph, Start::Exact) => Metric::at_most(
             row,
             &metric,
@@ -316,10 +316,12 @@ fn peak_metric(row: &Row<'_>, setting: &Setting, scheme: SchemeChoice, peak: f64
     }
 }
 
-fn scheme_label(scheme: SchemeChoice) -> &'static str {
-    match scheme {
-        SchemeChoice::Sph => "SPH",
-        SchemeChoice::Rpsph => "rpSPH",
+/// "SPH" and "rpSPH" for the plain formulations, the configuration's name otherwise.
+fn scheme_label(scheme: &SchemeConfig) -> String {
+    match *scheme {
+        s if s == SchemeConfig::plain(SchemeChoice::Sph) => "SPH".to_string(),
+        s if s == SchemeConfig::plain(SchemeChoice::Rpsph) => "rpSPH".to_string(),
+        s => s.name(),
     }
 }
 
@@ -353,7 +355,7 @@ mod tests {
         let dir = tempfile::tempdir().expect("temporary directory");
         let context = Context {
             mode: Mode::Quick,
-            schemes: vec![SchemeChoice::Sph, SchemeChoice::Rpsph],
+            schemes: vec![SchemeConfig::plain(SchemeChoice::Sph), SchemeConfig::plain(SchemeChoice::Rpsph)],
             out_dir: dir.path().to_path_buf(),
             time_steps: TimeSteps::default(),
             progress: false,

@@ -38,15 +38,16 @@
 //! the averaged profile and the similarity solution; a row per scheme, a column per resolution), and each
 //! run's output folder.
 
+use crate::configuration::SchemeConfig;
 use crate::csv;
 use crate::exact::sedov::{Geometry, SedovTaylor};
 use crate::metric::{Cost, Metric, Row};
 use crate::plot::{write_png, Panel, Series, Style};
-use crate::problem::{scheme_name, Context, Mode, Problem, ProblemError};
+use crate::problem::{Context, Mode, Problem, ProblemError};
 use crate::problems::centred_box::{case_name, BoxRun, Plan, GAMMA};
 use crate::problems::viscosity::{ViscositySetting, MONAGHAN};
 use feather::run::{run_scene_observed, RunFailure};
-use feather::scene::{Scene, SchemeChoice};
+use feather::scene::Scene;
 use std::time::Instant;
 
 /// The 2D Sedov–Taylor blast.
@@ -101,7 +102,7 @@ fn plan(mode: Mode) -> Plan {
 }
 
 /// The validated scene of one run.
-fn scene(scheme: SchemeChoice, resolution: usize, viscosity: &ViscositySetting) -> Result<Scene, ProblemError> {
+fn scene(scheme: &SchemeConfig, resolution: usize, viscosity: &ViscositySetting) -> Result<Scene, ProblemError> {
     let run = BoxRun {
         problem: NAME,
         kind: "sedov_blast",
@@ -128,7 +129,7 @@ enum Outcome {
 
 /// Runs one case and keeps the particles at the end time.
 fn run_case(
-    scheme: SchemeChoice,
+    scheme: &SchemeConfig,
     resolution: usize,
     viscosity: &ViscositySetting,
     context: &Context,
@@ -238,12 +239,13 @@ fn run_plan(plan: &Plan, context: &Context) -> Result<Vec<Metric>, ProblemError>
     let finest = *plan.resolutions.last().expect("a plan has resolutions");
     let mut metrics = Vec::new();
     let mut panels = Vec::new();
-    for &scheme in &context.schemes {
+    for scheme in &context.schemes {
+        let label = scheme.name();
         for viscosity in &plan.viscosities {
             let mut radii = Vec::new();
             for &resolution in &plan.resolutions {
                 let (outcome, cost) = run_case(scheme, resolution, viscosity, context)?;
-                let row = Row { problem: NAME, scheme: scheme_name(scheme), resolution, cost };
+                let row = Row { problem: NAME, scheme: &label, resolution, cost };
                 let name = |metric: &str| format!("{metric}[{}]", viscosity.label);
                 let run = match outcome {
                     Outcome::Finished(run) => run,
@@ -331,7 +333,7 @@ fn run_plan(plan: &Plan, context: &Context) -> Result<Vec<Metric>, ProblemError>
 /// `shock_radii_<scheme>_<viscosity>.csv`: the radii (signed, not relative errors) of each resolution.
 fn write_radii(
     context: &Context,
-    scheme: SchemeChoice,
+    scheme: &SchemeConfig,
     viscosity: &ViscositySetting,
     radii: &[(usize, Shock)],
     exact_radius: f64,
@@ -343,7 +345,7 @@ fn write_radii(
         })
         .collect();
     csv::write(
-        &context.out_dir.join(format!("shock_radii_{}_{}.csv", scheme_name(scheme), viscosity.label)),
+        &context.out_dir.join(format!("shock_radii_{scheme}_{}.csv", viscosity.label)),
         &["resolution", "exact_radius", "peak_radius", "half_height_radius", "peak_density"],
         &rows,
     )?;

@@ -9,6 +9,7 @@
 //! successive resolutions (each twice the last). Resolution is the number of
 //! particles per unit length on the denser side.
 
+use crate::configuration::SchemeConfig;
 use crate::csv;
 use crate::exact::ideal::IdealGasRiemann;
 use crate::exact::isothermal::IsothermalRiemann;
@@ -17,7 +18,7 @@ use crate::metric::{Cost, Metric, Row};
 use crate::plot::{self, Panel, Series, Style};
 use crate::problem::{scheme_name, Context, Mode, Problem, ProblemError};
 use feather::run::{run_scene_observed, Observation};
-use feather::scene::{Scene, SchemeChoice};
+use feather::scene::Scene;
 use std::collections::HashMap;
 
 /// The exact solution of a tube.
@@ -223,7 +224,7 @@ struct TubeSpec {
 }
 
 impl TubeSpec {
-    fn scene(&self, scheme: SchemeChoice, resolution: usize) -> Result<Scene, ProblemError> {
+    fn scene(&self, scheme: &SchemeConfig, resolution: usize) -> Result<Scene, ProblemError> {
         let height = self.dense_rows as f64 / resolution as f64;
         let extent = self.extent.map(|[a, b]| format!("extent = [{a:?}, {b:?}]\n")).unwrap_or_default();
         let text = format!(
@@ -252,12 +253,12 @@ snapshot_interval = {interval:?}
             periodic = self.periodic_x,
             left = self.left,
             right = self.right,
-            scheme = scheme_name(scheme),
+            scheme = scheme_name(scheme.scheme),
             eos = self.eos,
             end = self.end,
             interval = self.snapshot_interval,
         );
-        Scene::from_toml_str(&text, self.problem).map_err(|e| ProblemError(e.to_string()))
+        scheme.configure(Scene::from_toml_str(&text, self.problem).map_err(|e| ProblemError(e.to_string()))?)
     }
 
     /// Runs every scheme and resolution: L1 errors over the wave region, their
@@ -274,15 +275,16 @@ snapshot_interval = {interval:?}
         let mut metrics = Vec::new();
         let mut panels = Vec::new();
         let mut convergence = Vec::new();
-        for &scheme in &context.schemes {
+        for scheme in &context.schemes {
+            let name = scheme.name();
             let mut previous: Option<[f64; 3]> = None;
             let mut errors = Vec::new();
             for &resolution in &self.resolutions {
                 let mut scene = self.scene(scheme, resolution)?;
                 context.apply_time_steps(&mut scene);
-                let label = format!("{}_{resolution}", scheme_name(scheme));
+                let label = format!("{name}_{resolution}");
                 let run = run_tube(&scene, context, &label, &times)?;
-                let row = Row { problem: self.problem, scheme: scheme_name(scheme), resolution, cost: run.cost };
+                let row = Row { problem: self.problem, scheme: &name, resolution, cost: run.cost };
                 let final_state = run.at(self.end);
                 let l1 = l1_errors(final_state, &self.exact, self.end, 0.0, wave_region(&self.exact, self.end, 0.0));
                 for (k, name) in ["l1_density", "l1_velocity", "l1_pressure"].iter().enumerate() {
@@ -304,11 +306,11 @@ snapshot_interval = {interval:?}
                 extra(&row, &run, &mut metrics);
                 write_profile(context, &label, final_state, &self.exact, self.end, 0.0)?;
                 if Some(&resolution) == self.resolutions.last() {
-                    let title = format!("{}, {} at {resolution}/unit length", self.problem, scheme_name(scheme));
+                    let title = format!("{}, {name} at {resolution}/unit length", self.problem);
                     panels.extend(profile_panels(&title, final_state, &self.exact, self.end, 0.0, self.plot_range));
                 }
             }
-            convergence.push(Series { label: scheme_name(scheme).to_string(), points: errors, style: Style::Markers });
+            convergence.push(Series { label: name.clone(), points: errors, style: Style::Markers });
         }
         let plot_error = |e: plot::PlotError| ProblemError(e.to_string());
         plot::write_png(&context.out_dir.join("profiles.png"), &panels, 3).map_err(plot_error)?;

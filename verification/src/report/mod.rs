@@ -9,6 +9,7 @@ pub mod readme;
 pub mod state_hash;
 pub mod work_precision;
 
+use crate::configuration::SchemeConfig;
 use crate::galaxy::{run_galaxy, GalaxyResult, COMPARISON_MYR, MYR};
 use crate::metric::{Cost, Metric, Row};
 use crate::problem::{scheme_name, Mode, TimeSteps};
@@ -52,10 +53,11 @@ pub struct ReportPlan {
     pub verify_mode: Mode,
     /// Verification problems; empty means all.
     pub problems: Vec<String>,
-    pub schemes: Vec<SchemeChoice>,
-    /// Galaxy scenes, each run once per scheme.
+    /// Scheme configurations of the verification and the galaxy scenes.
+    pub schemes: Vec<SchemeConfig>,
+    /// Galaxy scenes, each run once per scheme configuration.
     pub galaxy: Vec<Scene>,
-    /// Parameter studies over a galaxy scene.
+    /// Parameter studies over a galaxy scene, with the plain formulations among the schemes.
     pub sweeps: Vec<ReportSweep>,
     /// Particles and calls of the hot-loop timings.
     pub kernel_particles: usize,
@@ -74,12 +76,18 @@ pub struct ReportSweep {
     pub overrides: Overrides,
 }
 
+/// The formulations of the plain configurations among `schemes` (the studies
+/// vary the formulation only).
+fn plain_formulations(schemes: &[SchemeConfig]) -> Vec<SchemeChoice> {
+    schemes.iter().filter(|c| **c == SchemeConfig::plain(c.scheme)).map(|c| c.scheme).collect()
+}
+
 impl ReportPlan {
     /// The quick verification suite, the built-in default scene (N = 4000), a
     /// temperature study of it at N = 2000 to the comparison time (25 000,
     /// 50 000 and 75 000 K: the thesis's figs. 3.3–3.4 at low resolution) and the
     /// hot loops at N = 1e5: under 10 minutes on 2 cores.
-    pub fn quick(schemes: Vec<SchemeChoice>) -> Self {
+    pub fn quick(schemes: Vec<SchemeConfig>) -> Self {
         let scene = Scene::from_toml_str(DEFAULT_SCENE, "built-in default scene").expect("the default scene is valid");
         let mut study = scene.clone();
         if let InitialConditions::Disk(disk) = &mut study.initial_conditions {
@@ -92,7 +100,7 @@ impl ReportPlan {
             base: study,
             overrides: Overrides {
                 temperature: vec![25_000.0, 50_000.0, 75_000.0],
-                scheme: schemes.clone(),
+                scheme: plain_formulations(&schemes),
                 ..Overrides::default()
             },
         };
@@ -116,7 +124,7 @@ impl ReportPlan {
     /// temperature and strength studies at N = 6000
     /// (`sweeps/temperature_n6000.toml` and `sweeps/strength_n6000.toml`, read
     /// from the working directory: the repository root), and the hot loops at N = 1e6.
-    pub fn full(schemes: Vec<SchemeChoice>) -> Result<Self, String> {
+    pub fn full(schemes: Vec<SchemeConfig>) -> Result<Self, String> {
         let scene =
             Scene::from_toml_str(STANDARD_SCENE, "scenes/galaxy_standard.toml").expect("the standard scene is valid");
         let mut individual = scene.clone();
@@ -135,7 +143,7 @@ impl ReportPlan {
         for file in ["sweeps/temperature_n6000.toml", "sweeps/strength_n6000.toml"] {
             let sweep = SweepFile::from_file(Path::new(file))?;
             let base = Scene::from_file(&sweep.base).map_err(|e| e.to_string())?;
-            let overrides = Overrides { scheme: schemes.clone(), ..sweep.overrides };
+            let overrides = Overrides { scheme: plain_formulations(&schemes), ..sweep.overrides };
             sweeps.push(ReportSweep { name: sweep.name, base, overrides });
         }
         Ok(Self {
@@ -241,15 +249,14 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
     let mut galaxy_runs = Vec::new();
     let mut galaxy_failures = Vec::new();
     for scene in &plan.galaxy {
-        for &scheme in &plan.schemes {
-            let mut scene = scene.clone();
-            scene.hydro.scheme = scheme;
-            let folder = format!("galaxy/{}_{}", scene.name, scheme_name(scheme));
-            progress(&format!("galaxy scene `{}` with {} ...", scene.name, scheme_name(scheme)));
+        for config in &plan.schemes {
+            let scene = config.configure(scene.clone()).map_err(|e| e.to_string())?;
+            let folder = format!("galaxy/{}_{config}", scene.name);
+            progress(&format!("galaxy scene `{}` with {config} ...", scene.name));
             match run_galaxy(&scene, &out.join(&folder), plan.progress, false) {
                 Ok(result) => {
                     remove_unshown_map_values(&out.join(&folder), &result)?;
-                    let scheme = scheme_name(scheme).to_string();
+                    let scheme = config.name();
                     let drift = drift::drift_metrics(&out.join(&folder), &scheme, scene.time.end, &result)?;
                     galaxy_runs.push(GalaxyRun { folder, scheme, result, drift })
                 }

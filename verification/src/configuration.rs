@@ -1,0 +1,151 @@
+//! Scheme configurations: an SPH formulation with the ingredients of SPEC.md
+//! section 8 chosen on top of it, as `feather verify --schemes` and the reports
+//! name them: the formulation first, then the ingredients joined by `+`
+//! (`sph`, `rpsph`, `sph+wendland_c4`, `sph+wendland_c4+n48`).
+
+use crate::problem::ProblemError;
+use feather::kernel::SceneKernel;
+use feather::scene::{Scene, SchemeChoice};
+use feather::smoothing::NeighbourCountRule;
+use std::fmt;
+
+/// A formulation and the ingredients added to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SchemeConfig {
+    pub scheme: SchemeChoice,
+    pub kernel: SceneKernel,
+    /// The target neighbour number N_av (`n<N>`), or the problem's own.
+    pub neighbours: Option<u32>,
+}
+
+impl SchemeConfig {
+    /// The formulation alone, with the thesis's kernel and the problem's neighbour number.
+    pub const fn plain(scheme: SchemeChoice) -> Self {
+        Self { scheme, kernel: SceneKernel::CubicSpline, neighbours: None }
+    }
+
+    /// Parses a name such as `sph+wendland_c4+n48`; the error says what is wrong in one line.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        let mut parts = name.split('+');
+        let scheme = match parts.next().unwrap_or_default() {
+            "sph" => SchemeChoice::Sph,
+            "rpsph" => SchemeChoice::Rpsph,
+            other => return Err(format!("`{name}`: unknown scheme `{other}`, expected `sph` or `rpsph` first")),
+        };
+        let mut config = Self::plain(scheme);
+        let (mut kernel_set, mut neighbours_set) = (false, false);
+        for part in parts {
+            if let Some(kernel) = SceneKernel::ALL.into_iter().find(|k| k.name() == part) {
+                if kernel_set {
+                    return Err(format!("`{name}`: more than one kernel"));
+                }
+                (config.kernel, kernel_set) = (kernel, true);
+            } else if let Some(n) = part.strip_prefix('n').and_then(|n| n.parse::<u32>().ok()) {
+                if neighbours_set {
+                    return Err(format!("`{name}`: more than one neighbour number"));
+                }
+                if !(8..=400).contains(&n) {
+                    return Err(format!("`{name}`: neighbour number {n} outside 8..=400"));
+                }
+                (config.neighbours, neighbours_set) = (Some(n), true);
+            } else {
+                let kernels: Vec<&str> = SceneKernel::ALL.iter().map(|k| k.name()).collect();
+                return Err(format!(
+                    "`{name}`: unknown ingredient `{part}`, expected a kernel ({}) or a neighbour number such as n48",
+                    kernels.join(", ")
+                ));
+            }
+        }
+        Ok(config)
+    }
+
+    /// The configuration with the problem's own neighbour number (for a problem
+    /// that varies it itself).
+    pub fn without_neighbours(self) -> Self {
+        Self { neighbours: None, ..self }
+    }
+
+    /// The configuration's name: the formulation, then its ingredients in a fixed order.
+    pub fn name(&self) -> String {
+        self.to_string()
+    }
+
+    /// Sets the configuration on a problem's `scene` and validates it again.
+    ///
+    /// A neighbour number N replaces the smoothing rule by WK04's with N_av = N and
+    /// the window [22, 42] of N_av = 32 scaled to it (the same fractions of N_av).
+    pub fn configure(&self, mut scene: Scene) -> Result<Scene, ProblemError> {
+        scene.hydro.scheme = self.scheme;
+        scene.hydro.kernel = self.kernel;
+        if let Some(n) = self.neighbours {
+            scene.smoothing = scaled_count_rule(n);
+        }
+        Scene::from_toml_str(&scene.to_toml(), &scene.name)
+            .map_err(|e| ProblemError(format!("{}: scheme `{self}`: {e}", scene.name)))
+    }
+}
+
+/// WK04's count rule with N_av = `n` and the window of N_av = 32 (22 to 42) in proportion.
+fn scaled_count_rule(n: u32) -> NeighbourCountRule {
+    let default = NeighbourCountRule::default();
+    let scale = f64::from(n) / default.n_av;
+    NeighbourCountRule {
+        n_av: f64::from(n),
+        n_min: (f64::from(default.n_min) * scale).round() as u32,
+        n_max: (f64::from(default.n_max) * scale).round() as u32,
+    }
+}
+
+impl fmt::Display for SchemeConfig {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self.scheme {
+            SchemeChoice::Sph => "sph",
+            SchemeChoice::Rpsph => "rpsph",
+        })?;
+        if self.kernel != SceneKernel::CubicSpline {
+            write!(f, "+{}", self.kernel.name())?;
+        }
+        if let Some(n) = self.neighbours {
+            write!(f, "+n{n}")?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for name in ["sph", "rpsph", "sph+wendland_c4", "rpsph+wendland_c2+n40", "sph+n24"] {
+            assert_eq!(SchemeConfig::parse(name).unwrap().name(), name);
+        }
+        let reordered = SchemeConfig::parse("sph+n48+wendland_c6").unwrap();
+        assert_eq!(reordered.name(), "sph+wendland_c6+n48");
+    }
+
+    #[test]
+    fn bad_names_are_one_line_errors() {
+        for (name, expected) in [
+            ("gadget", "unknown scheme `gadget`"),
+            ("wendland_c4+sph", "unknown scheme `wendland_c4`"),
+            ("sph+wendland_c8", "unknown ingredient `wendland_c8`"),
+            ("sph+wendland_c2+wendland_c4", "more than one kernel"),
+            ("sph+n40+n48", "more than one neighbour number"),
+            ("sph+n4", "outside 8..=400"),
+            ("sph+", "unknown ingredient ``"),
+        ] {
+            let error = SchemeConfig::parse(name).unwrap_err();
+            assert!(error.contains(expected) && !error.contains('\n'), "{name}: {error}");
+        }
+    }
+
+    /// The scaled window keeps WK04's fractions: N_av = 64 gives [44, 84].
+    #[test]
+    fn neighbour_number_scales_the_window() {
+        let rule = scaled_count_rule(64);
+        assert_eq!((rule.n_av, rule.n_min, rule.n_max), (64.0, 44, 84));
+        assert_eq!(scaled_count_rule(32), NeighbourCountRule::default());
+    }
+}
