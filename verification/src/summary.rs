@@ -123,19 +123,21 @@ pub fn markdown(results: &[Metric], failures: &[ProblemFailure]) -> String {
 /// The summary as fixed-width text for a terminal.
 pub fn console(results: &[Metric], failures: &[ProblemFailure]) -> String {
     let mut out = String::new();
+    let rows = rows(results);
+    let width = rows.iter().map(|r| r.scheme.len()).chain([6]).max().unwrap_or(6);
     let _ = writeln!(
         out,
-        "{:<18} {:<6} {:>8}  {:<62} {:>10} {:>8}",
+        "{:<18} {:<width$} {:>8}  {:<62} {:>10} {:>8}",
         "problem", "scheme", "met", "headline error (resolution)", "value", "wall s"
     );
-    for r in rows(results) {
+    for r in rows {
         let (name, value) = match &r.headline {
             Some((name, value, resolution)) => (format!("{name} ({resolution})"), value_text(*value)),
             None => (String::new(), String::new()),
         };
         let _ = writeln!(
             out,
-            "{:<18} {:<6} {:>8}  {:<62} {:>10} {:>8.1}",
+            "{:<18} {:<width$} {:>8}  {:<62} {:>10} {:>8.1}",
             r.problem,
             r.scheme,
             r.verdict(),

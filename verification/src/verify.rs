@@ -53,9 +53,10 @@ impl VerifyReport {
     /// The table printed by `feather verify`.
     pub fn table(&self) -> String {
         let mut out = String::new();
+        let width = self.results.iter().map(|m| m.scheme.len()).chain([6]).max().unwrap_or(6);
         let _ = writeln!(
             out,
-            "{:<18} {:<6} {:>5} {:<36} {:>12} {:>12} {:<5} {:>8}",
+            "{:<18} {:<width$} {:>5} {:<36} {:>12} {:>12} {:<5} {:>8}",
             "problem", "scheme", "res", "metric", "value", "threshold", "pass", "wall s"
         );
         for m in &self.results {
@@ -72,7 +73,7 @@ impl VerifyReport {
             };
             let _ = writeln!(
                 out,
-                "{:<18} {:<6} {:>5} {:<36} {:>12.4e} {:>12} {:<5} {:>8.2}",
+                "{:<18} {:<width$} {:>5} {:<36} {:>12.4e} {:>12} {:<5} {:>8.2}",
                 m.problem, m.scheme, m.resolution, m.metric, m.value, threshold, pass, m.wall_s
             );
         }
