@@ -25,6 +25,22 @@ fn cli_exits_with_code_2_on_bad_input() {
     }
 }
 
+/// An unknown scheme configuration is refused before anything runs.
+#[test]
+fn an_unknown_scheme_configuration_is_code_2_and_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    for command in ["verify", "report"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_feather"))
+            .args([command, "--schemes", "sph,sph+wendland_c8", "--out", dir.path().to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{command}: {stderr}");
+        assert!(stderr.contains("unknown ingredient `wendland_c8`"), "{command}: {stderr}");
+    }
+}
+
 /// `--resume` continues a run to a later end, and refuses an earlier one with
 /// code 2 and one line.
 #[test]
