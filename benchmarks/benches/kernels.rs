@@ -91,6 +91,7 @@ fn uniform_box(c: &mut Criterion) {
                         &mut particles,
                         &velocity,
                         &[],
+                        &[],
                         &mut pair_particles,
                         sim.lists(),
                         &sim.domain,
@@ -105,6 +106,7 @@ fn uniform_box(c: &mut Criterion) {
                     compute_forces(
                         &mut particles,
                         &velocity,
+                        &[],
                         &[],
                         &mut pair_particles,
                         sim.lists(),
@@ -133,6 +135,7 @@ fn galaxy_disk(c: &mut Criterion) {
         viscosity: VISCOSITY,
         eos: Isothermal { sound_speed: feather::eos::sound_speed_of_temperature(25_000.0) },
         potential: galaxy,
+        conductivity: None,
     };
     let mut sim =
         Simulation::new(particles, domain, model, NeighbourCountRule::default(), TimeStepping::default(), time)

@@ -42,7 +42,14 @@ pub fn box_model<S: Scheme>(
     kernel: SceneKernel,
     scheme: S,
 ) -> ForceModel<SceneKernel, S, MonaghanViscosity, Isothermal, NoPotential> {
-    ForceModel { kernel, scheme, viscosity: VISCOSITY, eos: Isothermal { sound_speed: 1.0 }, potential: NoPotential }
+    ForceModel {
+        kernel,
+        scheme,
+        viscosity: VISCOSITY,
+        eos: Isothermal { sound_speed: 1.0 },
+        potential: NoPotential,
+        conductivity: None,
+    }
 }
 
 /// A simulation of the uniform box with `kernel` and `scheme`, isothermal c_s = 1.
@@ -131,6 +138,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
                 &mut particles,
                 &velocity,
                 &[],
+                &[],
                 &mut pair_particles,
                 sim.lists(),
                 &sim.domain,
@@ -143,6 +151,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
             compute_forces(
                 &mut particles,
                 &velocity,
+                &[],
                 &[],
                 &mut pair_particles,
                 sim.lists(),

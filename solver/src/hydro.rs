@@ -13,6 +13,7 @@ use crate::neighbours::NeighbourLists;
 use crate::pair_block::{NeighbourBlock, PairModel, PairParticle, PairSums};
 use crate::particles::Particles;
 use crate::potential::ExternalPotential;
+use crate::scheme::conductivity::Conductivity;
 use crate::scheme::{Scheme, Viscosity};
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -68,13 +69,16 @@ pub struct ForceModel<K, S, V, E, P> {
     pub viscosity: V,
     pub eos: E,
     pub potential: P,
+    /// Artificial conductivity (Price 2008), for an ideal gas.
+    pub conductivity: Option<Conductivity>,
 }
 
 /// Accelerations, du/dt (ideal gas only) and max_j |mu_ij| of the `active`
 /// particles (their neighbours may be any), with the viscosity
 /// evaluated at `viscosity_velocity` (the predicted velocity, SPEC.md section 5)
 /// and, for a viscosity with the shear switch, scaled by (f_i + f_j)/2 of
-/// `shear_switch` (not read otherwise).
+/// `shear_switch` (not read otherwise); with conductivity, heat flows between
+/// the `internal_energy` values (the predicted ones the pressure was taken from).
 ///
 /// Pairs are r_ij < S max(h_i, h_j) with the kernel-averaged gradient
 /// `gW_ij = 0.5 [grad_i W(r_ij, h_i) + grad_i W(r_ij, h_j)]`. The energy equation is
@@ -92,6 +96,7 @@ pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
     viscosity_velocity: &[Vector2<f64>],
     shear_switch: &[f64],
+    internal_energy: &[f64],
     pair_particles: &mut Vec<PairParticle>,
     lists: &NeighbourLists,
     domain: &Domain,
@@ -110,6 +115,7 @@ pub fn compute_forces<K, S, V, E, P>(
     } = particles;
     let (position, mass, h, density, pressure, sound_speed) =
         (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed);
+    let conducts = E::EVOLVES_ENERGY && model.conductivity.is_some();
     let pack = |i: usize| PairParticle {
         position: position[i],
         velocity: viscosity_velocity[i],
@@ -121,6 +127,7 @@ pub fn compute_forces<K, S, V, E, P>(
         pressure: pressure[i],
         inv_rho2: 1.0 / (density[i] * density[i]),
         switch: if V::SHEAR_SWITCH { shear_switch[i] } else { 0.0 },
+        internal_energy: if conducts { internal_energy[i] } else { 0.0 },
     };
     let n = position.len();
     match active {
@@ -144,7 +151,12 @@ pub fn compute_forces<K, S, V, E, P>(
         }
     }
     let pair_particles = &*pair_particles;
-    let pair_model = PairModel { kernel: model.kernel, scheme: model.scheme, viscosity: model.viscosity };
+    let pair_model = PairModel {
+        kernel: model.kernel,
+        scheme: model.scheme,
+        viscosity: model.viscosity,
+        conductivity: model.conductivity,
+    };
     let pair_sums = |block: &mut Box<NeighbourBlock>, i: usize| {
         let centre = pair_particles[i];
         let mut sums = PairSums::default();

@@ -13,6 +13,7 @@
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::kernel::{with_shape, Kernel};
+use crate::scheme::conductivity::{ConductionSignal, Conductivity};
 use crate::scheme::{Scheme, Viscosity};
 use nalgebra::Vector2;
 
@@ -35,6 +36,9 @@ pub struct PairParticle {
     pub inv_rho2: f64,
     /// The Balsara switch (0 when the viscosity does not use it).
     pub switch: f64,
+    /// The specific internal energy the pressure was taken from (read by the
+    /// conductivity only).
+    pub internal_energy: f64,
 }
 
 /// The sums of the pair terms of one particle.
@@ -48,13 +52,15 @@ pub struct PairSums {
     pub max_mu: f64,
 }
 
-/// The pair physics: kernel, scheme and viscosity (the equation of state enters
-/// as a type parameter only, for whether du/dt is wanted).
+/// The pair physics: kernel, scheme, viscosity and conductivity (the equation of
+/// state enters as a type parameter only, for whether du/dt is wanted).
 #[derive(Debug, Clone, Copy)]
 pub struct PairModel<K, S, V> {
     pub kernel: K,
     pub scheme: S,
     pub viscosity: V,
+    /// Artificial conductivity (ideal gas only; ignored otherwise).
+    pub conductivity: Option<Conductivity>,
 }
 
 /// Up to [`BLOCK`] neighbours of one particle, field by field, with the pair
@@ -74,6 +80,7 @@ pub struct NeighbourBlock {
     pressure: [f64; BLOCK],
     inv_rho2: [f64; BLOCK],
     switch: [f64; BLOCK],
+    internal_energy: [f64; BLOCK],
     ax: [f64; BLOCK],
     ay: [f64; BLOCK],
     du: [f64; BLOCK],
@@ -97,6 +104,7 @@ impl Default for NeighbourBlock {
             pressure: zeros,
             inv_rho2: zeros,
             switch: zeros,
+            internal_energy: zeros,
             ax: zeros,
             ay: zeros,
             du: zeros,
@@ -108,7 +116,7 @@ impl Default for NeighbourBlock {
 impl NeighbourBlock {
     /// Adds the pair terms of `centre` with every neighbour in `neighbours` (any
     /// length) to `sums`, block by block, in list order, with the pair loop
-    /// compiled for the model's kernel shape.
+    /// compiled for the model's kernel shape and for whether it conducts heat.
     pub fn accumulate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
         &mut self,
         centre: &PairParticle,
@@ -118,15 +126,20 @@ impl NeighbourBlock {
         model: &PairModel<K, S, V>,
         sums: &mut PairSums,
     ) {
-        let PairModel { kernel, scheme, viscosity } = *model;
+        let PairModel { kernel, scheme, viscosity, conductivity } = *model;
+        let (c, n, p, d) = (centre, neighbours, particles, domain);
         with_shape!(kernel, |shape| {
-            let model = PairModel { kernel: shape, scheme, viscosity };
-            self.accumulate_shape::<_, S, V, E>(centre, neighbours, particles, domain, &model, sums)
+            let model = PairModel { kernel: shape, scheme, viscosity, conductivity };
+            match conductivity {
+                Some(_) if E::EVOLVES_ENERGY => self.accumulate_shape::<_, S, V, E, true>(c, n, p, d, &model, sums),
+                _ => self.accumulate_shape::<_, S, V, E, false>(c, n, p, d, &model, sums),
+            }
         })
     }
 
-    /// [`Self::accumulate`] with a kernel of a fixed shape.
-    fn accumulate_shape<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+    /// [`Self::accumulate`] with a kernel of a fixed shape, with the conductivity
+    /// term when `CONDUCT`.
+    fn accumulate_shape<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
         &mut self,
         centre: &PairParticle,
         neighbours: &[u32],
@@ -136,8 +149,8 @@ impl NeighbourBlock {
         sums: &mut PairSums,
     ) {
         for block in neighbours.chunks(BLOCK) {
-            self.gather(centre, block, particles, domain);
-            self.evaluate_dispatch::<K, S, V, E>(centre, model);
+            self.gather::<CONDUCT>(centre, block, particles, domain);
+            self.evaluate_dispatch::<K, S, V, E, CONDUCT>(centre, model);
             for k in 0..self.len {
                 sums.acceleration.x += self.ax[k];
                 sums.acceleration.y += self.ay[k];
@@ -149,7 +162,15 @@ impl NeighbourBlock {
         }
     }
 
-    fn gather(&mut self, centre: &PairParticle, block: &[u32], particles: &[PairParticle], domain: &Domain) {
+    /// Copies the fields of the neighbours in `block` (the internal energies only
+    /// when `CONDUCT`).
+    fn gather<const CONDUCT: bool>(
+        &mut self,
+        centre: &PairParticle,
+        block: &[u32],
+        particles: &[PairParticle],
+        domain: &Domain,
+    ) {
         self.len = block.len();
         for (k, &j) in block.iter().enumerate().take(BLOCK) {
             let p = &particles[j as usize];
@@ -167,11 +188,14 @@ impl NeighbourBlock {
             self.pressure[k] = p.pressure;
             self.inv_rho2[k] = p.inv_rho2;
             self.switch[k] = p.switch;
+            if CONDUCT {
+                self.internal_energy[k] = p.internal_energy;
+            }
         }
     }
 
     #[inline]
-    fn evaluate_dispatch<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+    fn evaluate_dispatch<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
         &mut self,
         centre: &PairParticle,
         model: &PairModel<K, S, V>,
@@ -179,34 +203,38 @@ impl NeighbourBlock {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked on the line above.
-            unsafe { self.evaluate_avx2::<K, S, V, E>(centre, model) };
+            unsafe { self.evaluate_avx2::<K, S, V, E, CONDUCT>(centre, model) };
             return;
         }
-        self.evaluate::<K, S, V, E>(centre, model);
+        self.evaluate::<K, S, V, E, CONDUCT>(centre, model);
     }
 
     /// [`Self::evaluate`] compiled for AVX2 (four f64 lanes instead of two).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn evaluate_avx2<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+    fn evaluate_avx2<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
         &mut self,
         centre: &PairParticle,
         model: &PairModel<K, S, V>,
     ) {
-        self.evaluate::<K, S, V, E>(centre, model);
+        self.evaluate::<K, S, V, E, CONDUCT>(centre, model);
     }
 
     /// The pair terms of every gathered neighbour: SPEC.md section 4 with the
     /// kernel-averaged gradient `gW_ij = 0.5 [grad W(r_ij, h_i) + grad W(r_ij, h_j)]`.
+    /// With `CONDUCT`, du/dt gains the artificial conductivity
+    /// (`crate::scheme::conductivity`) with Fbar_ij the same averaged dW/dr.
     /// The self pair (r_ij = 0, v_ij = 0) gives exact zeros.
     #[inline(always)]
-    fn evaluate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState>(
+    fn evaluate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
         &mut self,
         centre: &PairParticle,
         model: &PairModel<K, S, V>,
     ) {
         let n = self.len.min(BLOCK);
         let energy_pressure = centre.pressure * centre.inv_rho2;
+        let conductivity =
+            model.conductivity.unwrap_or(Conductivity { alpha: 0.0, signal: ConductionSignal::Velocity });
         for k in 0..n {
             let (dx, dy) = (self.dx[k], self.dy[k]);
             let r2 = dx * dx + dy * dy;
@@ -214,12 +242,14 @@ impl NeighbourBlock {
             let inv_r = if r2 > 0.0 { 1.0 / r } else { 0.0 };
             let dwdr = 0.5 * (model.kernel.dw_dr_inv(r, centre.inv_h) + model.kernel.dw_dr_inv(r, self.inv_h[k]));
             let (gx, gy) = (dx * (dwdr * inv_r), dy * (dwdr * inv_r));
+            let rho_ij = 0.5 * (centre.density + self.density[k]);
+            let r_dot_v = self.dvx[k] * dx + self.dvy[k] * dy;
             let (mut pi_ij, mu) = model.viscosity.pair(
-                self.dvx[k] * dx + self.dvy[k] * dy,
+                r_dot_v,
                 r2,
                 0.5 * (centre.h + self.h[k]),
                 0.5 * (centre.sound_speed + self.sound_speed[k]),
-                0.5 * (centre.density + self.density[k]),
+                rho_ij,
             );
             if V::SHEAR_SWITCH {
                 pi_ij *= 0.5 * (centre.switch + self.switch[k]);
@@ -231,6 +261,15 @@ impl NeighbourBlock {
             self.ay[k] = -(gy * weight);
             if E::EVOLVES_ENERGY {
                 self.du[k] = self.mass[k] * (energy_pressure + 0.5 * pi_ij) * (self.dvx[k] * gx + self.dvy[k] * gy);
+                if CONDUCT {
+                    let factor = conductivity.pair(
+                        centre.internal_energy - self.internal_energy[k],
+                        centre.pressure - self.pressure[k],
+                        r_dot_v * inv_r,
+                        rho_ij,
+                    );
+                    self.du[k] += self.mass[k] * factor * dwdr;
+                }
             }
             self.mu[k] = mu;
         }
@@ -262,11 +301,17 @@ mod tests {
             pressure: rng.random_range(0.5..1.5),
             inv_rho2: 1.0 / (density * density),
             switch: rng.random_range(0.0..1.0),
+            internal_energy: rng.random_range(0.5..1.5),
         }
     }
 
     fn model(kernel: SceneKernel) -> Model {
-        PairModel { kernel, scheme: StandardSph, viscosity: BalsaraSwitch(MonaghanViscosity { alpha: 1.0, beta: 2.0 }) }
+        PairModel {
+            kernel,
+            scheme: StandardSph,
+            viscosity: BalsaraSwitch(MonaghanViscosity { alpha: 1.0, beta: 2.0 }),
+            conductivity: Some(Conductivity { alpha: 1.0, signal: ConductionSignal::Pressure }),
+        }
     }
 
     /// The AVX2 build of the pair loop gives the same bits as the baseline build
@@ -290,11 +335,11 @@ mod tests {
         let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
         let centre = random_particle(&mut rng);
         let (mut baseline, mut avx2) = (NeighbourBlock::default(), NeighbourBlock::default());
-        baseline.gather(&centre, &neighbours, &particles, &domain);
-        avx2.gather(&centre, &neighbours, &particles, &domain);
-        baseline.evaluate::<_, _, _, IdealGas>(&centre, &model(kernel));
+        baseline.gather::<true>(&centre, &neighbours, &particles, &domain);
+        avx2.gather::<true>(&centre, &neighbours, &particles, &domain);
+        baseline.evaluate::<_, _, _, IdealGas, true>(&centre, &model(kernel));
         // SAFETY: the caller checked AVX2 support.
-        unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas>(&centre, &model(kernel)) };
+        unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas, true>(&centre, &model(kernel)) };
         for k in 0..BLOCK {
             for (a, b) in
                 [(baseline.ax, avx2.ax), (baseline.ay, avx2.ay), (baseline.du, avx2.du), (baseline.mu, avx2.mu)]

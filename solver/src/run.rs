@@ -312,18 +312,19 @@ fn with_potential<K: Kernel, S: Scheme, V: Viscosity>(
     viscosity: V,
     potential: ScenePotential,
 ) -> Result<RunSummary, RunFailure> {
+    let conductivity = scene.conductivity;
     match scene.eos {
         EosChoice::Isothermal(p) => {
             let eos = IsothermalGas::Uniform(Isothermal { sound_speed: p.sound_speed() });
-            drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential })
+            drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential, conductivity })
         }
         EosChoice::LocallyIsothermal => {
             let eos = IsothermalGas::Local(LocallyIsothermal);
-            drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential })
+            drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential, conductivity })
         }
         EosChoice::IdealGas(IdealGasParameters { gamma }) => {
             let eos = IdealGas { gamma };
-            drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential })
+            drive(scene, options, observer, ForceModel { kernel, scheme, viscosity, eos, potential, conductivity })
         }
     }
 }

@@ -15,6 +15,7 @@ use crate::ic::shear_layers::Layer;
 use crate::integrate::{IndividualSteps, TimeStepping};
 use crate::kernel::SceneKernel;
 use crate::potential::SpiralGalaxy;
+use crate::scheme::Conductivity;
 use crate::smoothing::NeighbourCountRule;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -37,6 +38,9 @@ pub struct Scene {
     pub hydro: Hydro,
     #[serde(default)]
     pub viscosity: ViscosityChoice,
+    /// Artificial conductivity (Price 2008) when the section is present; ideal gas only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub conductivity: Option<Conductivity>,
     pub eos: EosChoice,
     #[serde(default)]
     pub potential: PotentialChoice,
@@ -743,6 +747,13 @@ impl Scene {
         if let ViscosityChoice::Monaghan(MonaghanParameters { alpha, beta, .. }) = self.viscosity {
             non_negative("viscosity.alpha", alpha)?;
             non_negative("viscosity.beta", beta)?;
+        }
+        if let Some(conductivity) = self.conductivity {
+            non_negative("conductivity.alpha", conductivity.alpha)?;
+            if !matches!(self.eos, EosChoice::IdealGas(_)) {
+                return Err("conductivity: needs an ideal gas (an isothermal gas has no internal energy to conduct)"
+                    .to_string());
+            }
         }
         let s = &self.smoothing;
         positive("smoothing.n_av", s.n_av)?;

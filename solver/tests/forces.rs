@@ -10,7 +10,7 @@ use feather::integrate::{Simulation, TimeStepping};
 use feather::kernel::{Kernel, SceneKernel};
 use feather::particles::Particles;
 use feather::potential::NoPotential;
-use feather::scheme::{MonaghanViscosity, RelativePressureSph, Scheme, StandardSph};
+use feather::scheme::{ConductionSignal, Conductivity, MonaghanViscosity, RelativePressureSph, Scheme, StandardSph};
 use feather::smoothing::NeighbourCountRule;
 use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
@@ -25,7 +25,14 @@ fn with_kernel<K: Kernel, S: Scheme, E>(
     scheme: S,
     eos: E,
 ) -> ForceModel<K, S, MonaghanViscosity, E, NoPotential> {
-    ForceModel { kernel, scheme, viscosity: MonaghanViscosity { alpha: 1.0, beta: 2.0 }, eos, potential: NoPotential }
+    ForceModel {
+        kernel,
+        scheme,
+        viscosity: MonaghanViscosity { alpha: 1.0, beta: 2.0 },
+        eos,
+        potential: NoPotential,
+        conductivity: None,
+    }
 }
 
 /// 600 particles at random positions, velocities, masses and internal energies in
@@ -50,16 +57,19 @@ fn random_particles(seed: u64) -> Particles {
 #[test]
 fn standard_sph_conserves_momentum_angular_momentum_and_energy() {
     for kernel in SceneKernel::ALL {
-        conserves(kernel);
+        conserves(kernel, None);
+    }
+    for signal in [ConductionSignal::Pressure, ConductionSignal::Velocity] {
+        conserves(SceneKernel::CubicSpline, Some(Conductivity { alpha: 1.0, signal }));
     }
 }
 
-fn conserves(kernel: SceneKernel) {
+fn conserves(kernel: SceneKernel, conductivity: Option<Conductivity>) {
     let domain = Domain::open_box([-5.0, -5.0], [5.0, 5.0]);
     let sim = Simulation::new(
         random_particles(7),
         domain,
-        with_kernel(kernel, StandardSph, IdealGas { gamma: 5.0 / 3.0 }),
+        ForceModel { conductivity, ..with_kernel(kernel, StandardSph, IdealGas { gamma: 5.0 / 3.0 }) },
         NeighbourCountRule::default(),
         TimeStepping::default(),
         0.0,
@@ -77,11 +87,55 @@ fn conserves(kernel: SceneKernel) {
         torque_scale += p.position[i].norm() * f.norm();
         power_scale += p.velocity[i].norm() * f.norm() + (p.mass[i] * p.internal_energy_rate[i]).abs();
     }
-    let name = kernel.name();
+    let name = format!("{} {conductivity:?}", kernel.name());
     assert!(scale > 0.0);
     assert!(force.norm() < 1e-12 * scale, "{name}: net force {force} vs {scale}");
     assert!(torque.abs() < 1e-12 * torque_scale, "{name}: net torque {torque} vs {torque_scale}");
     assert!(power.abs() < 1e-12 * power_scale, "{name}: energy rate {power} vs {power_scale}");
+}
+
+/// Conductivity alone (gas at rest on a lattice, where every pressure and
+/// viscous term of du/dt vanishes; a band twice as hot): with Price's signal
+/// speed heat flows from the hot band to the cold gas across the interfaces and
+/// nowhere else, and the energy the pairs exchange cancels (sum m du/dt to 1e-12
+/// of sum |m du/dt|, round-off of ~1e4 terms). The velocity signal speed, zero
+/// at rest, is covered by the conservation test above.
+#[test]
+fn conductivity_moves_heat_from_hot_to_cold_and_conserves_energy() {
+    let signal = ConductionSignal::Pressure;
+    let lattice = Lattice { kind: LatticeKind::Square, nx: 40, density: 1.0, jitter: 0.0, seed: 0 };
+    let mut particles = lattice.build([0.0, 0.0], [1.0, 1.0], 32.0);
+    for (u, x) in particles.internal_energy.iter_mut().zip(&particles.position) {
+        *u = if (0.25..0.75).contains(&x.x) { 2.0 } else { 1.0 };
+    }
+    let conductivity = Some(Conductivity { alpha: 1.0, signal });
+    let sim = Simulation::new(
+        particles,
+        Domain::periodic_box([0.0, 0.0], [1.0, 1.0]),
+        ForceModel {
+            conductivity,
+            ..with_kernel(SceneKernel::CubicSpline, StandardSph, IdealGas { gamma: 5.0 / 3.0 })
+        },
+        NeighbourCountRule::default(),
+        TimeStepping::default(),
+        0.0,
+    )
+    .unwrap();
+    let p = &sim.particles;
+    let (mut total, mut scale) = (0.0, 0.0);
+    for i in 0..p.len() {
+        let (x, du) = (p.position[i].x, p.internal_energy_rate[i]);
+        total += p.mass[i] * du;
+        scale += (p.mass[i] * du).abs();
+        let from_interface = (x - 0.25).abs().min((x - 0.75).abs());
+        let hot = (0.25..0.75).contains(&x);
+        if from_interface < 0.05 {
+            assert!(if hot { du < 0.0 } else { du > 0.0 }, "{signal:?}: x = {x}, du/dt = {du}");
+        } else if from_interface > 0.1 {
+            assert!(du.abs() < 1e-12, "{signal:?}: x = {x} far from the interface: du/dt = {du}");
+        }
+    }
+    assert!(scale > 0.0 && total.abs() < 1e-12 * scale, "{signal:?}: {total} of {scale}");
 }
 
 /// rpSPH's pressure term vanishes where pressure is uniform, with every kernel:

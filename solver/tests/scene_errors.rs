@@ -43,6 +43,8 @@ const CASES: &[(&str, &str, &str)] = &[
     ("missing time section", "[time]\nend = 0.1", ""),
     ("unknown scheme", "[time]", "[hydro]\nscheme = \"sph2\"\n[time]"),
     ("unknown kernel", "[time]", "[hydro]\nkernel = \"wendland_c5\"\n[time]"),
+    ("conductivity with isothermal gas", "[time]", "[conductivity]\nalpha = 1.0\n[time]"),
+    ("unknown conductivity signal", "[time]", "[conductivity]\nsignal = \"heat\"\n[time]"),
     ("negative viscosity", "[time]", "[viscosity]\nkind = \"monaghan\"\nalpha = -1.0\n[time]"),
     ("neighbour bounds reversed", "[time]", "[smoothing]\nn_min = 40\nn_max = 30\n[time]"),
     ("zero time-step floor", "end = 0.1", "end = 0.1\ndt_min = 0.0"),

@@ -1,11 +1,13 @@
 //! Scheme configurations: an SPH formulation with the ingredients of SPEC.md
 //! section 8 chosen on top of it, as `feather verify --schemes` and the reports
 //! name them: the formulation first, then the ingredients joined by `+`
-//! (`sph`, `rpsph`, `sph+wendland_c4`, `sph+wendland_c4+n48`).
+//! (`sph`, `rpsph`, `sph+wendland_c4`, `sph+wendland_c4+n48`,
+//! `sph+conductivity`).
 
 use crate::problem::ProblemError;
 use feather::kernel::SceneKernel;
-use feather::scene::{Scene, SchemeChoice};
+use feather::scene::{EosChoice, Scene, SchemeChoice};
+use feather::scheme::{ConductionSignal, Conductivity};
 use feather::smoothing::NeighbourCountRule;
 use std::fmt;
 
@@ -16,12 +18,15 @@ pub struct SchemeConfig {
     pub kernel: SceneKernel,
     /// The target neighbour number N_av (`n<N>`), or the problem's own.
     pub neighbours: Option<u32>,
+    /// Price's (2008) artificial conductivity with alpha_u = 1 and the given signal
+    /// speed (`conductivity`: Price's, `conductivity_velocity`: |v_ij . r_hat|).
+    pub conductivity: Option<ConductionSignal>,
 }
 
 impl SchemeConfig {
     /// The formulation alone, with the thesis's kernel and the problem's neighbour number.
     pub const fn plain(scheme: SchemeChoice) -> Self {
-        Self { scheme, kernel: SceneKernel::CubicSpline, neighbours: None }
+        Self { scheme, kernel: SceneKernel::CubicSpline, neighbours: None, conductivity: None }
     }
 
     /// Parses a name such as `sph+wendland_c4+n48`; the error says what is wrong in one line.
@@ -35,7 +40,17 @@ impl SchemeConfig {
         let mut config = Self::plain(scheme);
         let (mut kernel_set, mut neighbours_set) = (false, false);
         for part in parts {
-            if let Some(kernel) = SceneKernel::ALL.into_iter().find(|k| k.name() == part) {
+            let signal = match part {
+                "conductivity" => Some(ConductionSignal::Pressure),
+                "conductivity_velocity" => Some(ConductionSignal::Velocity),
+                _ => None,
+            };
+            if let Some(signal) = signal {
+                if config.conductivity.is_some() {
+                    return Err(format!("`{name}`: more than one conductivity"));
+                }
+                config.conductivity = Some(signal);
+            } else if let Some(kernel) = SceneKernel::ALL.into_iter().find(|k| k.name() == part) {
                 if kernel_set {
                     return Err(format!("`{name}`: more than one kernel"));
                 }
@@ -51,7 +66,8 @@ impl SchemeConfig {
             } else {
                 let kernels: Vec<&str> = SceneKernel::ALL.iter().map(|k| k.name()).collect();
                 return Err(format!(
-                    "`{name}`: unknown ingredient `{part}`, expected a kernel ({}) or a neighbour number such as n48",
+                    "`{name}`: unknown ingredient `{part}`, expected a kernel ({}), a neighbour number such as n48, \
+                     conductivity or conductivity_velocity",
                     kernels.join(", ")
                 ));
             }
@@ -74,9 +90,14 @@ impl SchemeConfig {
     ///
     /// A neighbour number N replaces the smoothing rule by WK04's with N_av = N and
     /// the window [22, 42] of N_av = 32 scaled to it (the same fractions of N_av).
+    /// The conductivity is set on an ideal gas only: an isothermal gas has no
+    /// internal energy to conduct, so there the configuration runs without it.
     pub fn configure(&self, mut scene: Scene) -> Result<Scene, ProblemError> {
         scene.hydro.scheme = self.scheme;
         scene.hydro.kernel = self.kernel;
+        if matches!(scene.eos, EosChoice::IdealGas(_)) {
+            scene.conductivity = self.conductivity.map(|signal| Conductivity { alpha: 1.0, signal });
+        }
         if let Some(n) = self.neighbours {
             scene.smoothing = scaled_count_rule(n);
         }
@@ -108,6 +129,11 @@ impl fmt::Display for SchemeConfig {
         if let Some(n) = self.neighbours {
             write!(f, "+n{n}")?;
         }
+        match self.conductivity {
+            Some(ConductionSignal::Pressure) => f.write_str("+conductivity")?,
+            Some(ConductionSignal::Velocity) => f.write_str("+conductivity_velocity")?,
+            None => {}
+        }
         Ok(())
     }
 }
@@ -118,7 +144,15 @@ mod tests {
 
     #[test]
     fn names_round_trip() {
-        for name in ["sph", "rpsph", "sph+wendland_c4", "rpsph+wendland_c2+n40", "sph+n24"] {
+        for name in [
+            "sph",
+            "rpsph",
+            "sph+wendland_c4",
+            "rpsph+wendland_c2+n40",
+            "sph+n24",
+            "sph+conductivity",
+            "sph+wendland_c4+n48+conductivity_velocity",
+        ] {
             assert_eq!(SchemeConfig::parse(name).unwrap().name(), name);
         }
         let reordered = SchemeConfig::parse("sph+n48+wendland_c6").unwrap();
@@ -133,6 +167,7 @@ mod tests {
             ("sph+wendland_c8", "unknown ingredient `wendland_c8`"),
             ("sph+wendland_c2+wendland_c4", "more than one kernel"),
             ("sph+n40+n48", "more than one neighbour number"),
+            ("sph+conductivity+conductivity_velocity", "more than one conductivity"),
             ("sph+n4", "outside 8..=400"),
             ("sph+", "unknown ingredient ``"),
         ] {

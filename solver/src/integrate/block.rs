@@ -350,6 +350,7 @@ mod tests {
             viscosity: NoViscosity,
             eos: Isothermal { sound_speed: 1.0 },
             potential: SpiralGalaxy::standard(),
+            conductivity: None,
         };
         let particles = Particles::new(vec![x0], vec![v0], vec![1.0], vec![0.0], vec![0.0]);
         let domain = Domain::open_box([-20.0, -20.0], [20.0, 20.0]);

@@ -151,6 +151,7 @@ where
         compute_density(&mut sim.particles, &sim.lists, sim.model.kernel, Active::All);
         sim.apply_internal_energy(Active::All);
         sim.predicted_velocity.clone_from(&sim.particles.velocity);
+        sim.predicted_energy.clone_from(&sim.particles.internal_energy);
         sim.forces(Active::All);
         sim.check_finite(Active::All)?;
         Ok(sim)
@@ -452,6 +453,7 @@ where
             &mut self.particles,
             &self.predicted_velocity,
             &self.shear_switch,
+            &self.predicted_energy,
             &mut self.pair_particles,
             &self.lists,
             &self.domain,
@@ -687,6 +689,7 @@ mod tests {
             viscosity: NoViscosity,
             eos: Isothermal { sound_speed: 1.0 },
             potential: galaxy,
+            conductivity: None,
         };
         let dt = 1e-3;
         let stepping = TimeStepping { dt_max: Some(dt), ..TimeStepping::default() };

@@ -109,6 +109,7 @@ mod tests {
             viscosity: BalsaraSwitch(MonaghanViscosity { alpha: 1.0, beta: 2.0 }),
             eos: Isothermal { sound_speed: 1.0 },
             potential: NoPotential,
+            conductivity: None,
         };
         let sim =
             Simulation::new(p, domain, model, NeighbourCountRule::default(), TimeStepping::default(), 0.0).unwrap();

@@ -5,11 +5,13 @@
 //! kernel-averaged gradient, the artificial viscosity and the external potential.
 
 pub mod balsara;
+pub mod conductivity;
 pub mod rpsph;
 pub mod sph;
 pub mod viscosity;
 
 pub use balsara::BalsaraSwitch;
+pub use conductivity::{ConductionSignal, Conductivity};
 pub use rpsph::RelativePressureSph;
 pub use sph::StandardSph;
 pub use viscosity::{MonaghanViscosity, NoViscosity, Viscosity};
