@@ -272,6 +272,20 @@ fn run_costs(metrics: &[Metric]) -> Vec<(RunKey, f64)> {
 }
 
 /// Compares NEW against BASE.
+/// The rows of `metrics` of the scheme configuration `scheme`, relabelled
+/// `label`, so that two configurations, of one report or of two, are compared row
+/// by row (`feather compare --schemes BASE=NEW`): what an ingredient buys.
+pub fn only_scheme(metrics: &ReportMetrics, scheme: &str, label: &str) -> ReportMetrics {
+    let select = |rows: &[Metric]| -> Vec<Metric> {
+        rows.iter().filter(|m| m.scheme == scheme).map(|m| Metric { scheme: label.to_string(), ..m.clone() }).collect()
+    };
+    let mut selected = metrics.clone();
+    selected.verification.results = select(&metrics.verification.results);
+    selected.galaxy = select(&metrics.galaxy);
+    selected.benchmarks = select(&metrics.benchmarks);
+    selected
+}
+
 pub fn compare(base: &ReportMetrics, new: &ReportMetrics, tolerances: &Tolerances) -> Comparison {
     let all = |r: &ReportMetrics| -> Vec<Metric> {
         r.verification.results.iter().chain(&r.galaxy).chain(&r.benchmarks).cloned().collect()
@@ -403,5 +417,36 @@ mod tests {
         assert_eq!(t.for_metric("l1_pressure", t.accuracy), 0.05);
         assert!(t.set("cost").is_err());
         assert!(t.set("cost=-1").is_err());
+    }
+
+    /// Two configurations of one report, compared row by row: the new one's
+    /// worse error is a regression, and rows of other schemes are left out.
+    #[test]
+    fn one_configuration_is_compared_with_another() {
+        let with_scheme = |scheme: &str, value: f64| Metric { scheme: scheme.to_string(), ..error(value, 1.0) };
+        let report = ReportMetrics {
+            verification: crate::verify::VerifyReport {
+                schema: "feather-verify/1".to_string(),
+                mode: "quick".to_string(),
+                threads: 1,
+                time_steps: "global".to_string(),
+                commit: "x".to_string(),
+                results: vec![with_scheme("sph", 0.1), with_scheme("sph+wendland_c4", 0.2), with_scheme("rpsph", 9.0)],
+                failures: Vec::new(),
+                wall_s: 1.0,
+            },
+            report: String::new(),
+            galaxy: Vec::new(),
+            benchmarks: Vec::new(),
+            galaxy_failures: Vec::new(),
+            state_hashes: Vec::new(),
+            provenance: None,
+        };
+        let base = only_scheme(&report, "sph", "c4 vs sph");
+        let new = only_scheme(&report, "sph+wendland_c4", "c4 vs sph");
+        assert_eq!(base.verification.results.len(), 1);
+        let comparison = compare(&base, &new, &Tolerances::default());
+        assert_eq!(comparison.regressions(), 1);
+        assert!(comparison.rows.iter().all(|r| r.scheme == "c4 vs sph"));
     }
 }

@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use feather::run::{default_out_dir, run_scene_observed, RunFailure, RunOptions};
 use feather::scene::{PotentialChoice, Scene, Steps};
-use feather_verify::compare::{compare, Tolerances};
+use feather_verify::compare::{compare, only_scheme, Tolerances};
 use feather_verify::configuration::SchemeConfig;
 use feather_verify::galaxy::{run_galaxy, run_galaxy_observed, GalaxyError};
 use feather_verify::problem::{Mode, TimeSteps};
@@ -126,6 +126,10 @@ enum Command {
         /// Show only rows that are not judged the same.
         #[arg(long)]
         changed_only: bool,
+        /// BASE_SCHEME=NEW_SCHEME: compare BASE's rows of the configuration BASE_SCHEME
+        /// with NEW's rows of NEW_SCHEME (BASE and NEW may be the same file).
+        #[arg(long)]
+        schemes: Option<String>,
         /// Also write the tables to this Markdown file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -211,8 +215,9 @@ fn main() -> ExitCode {
         Command::Report { quick: _, full, out, schemes, threads, keep_snapshots } => {
             report(full, out, schemes, threads, keep_snapshots)
         }
-        Command::Compare { base, new, tolerance, cost_floor, no_cost, changed_only, out } => {
-            compare_reports(&base, &new, &tolerance, cost_floor, no_cost, changed_only, out)
+        Command::Compare { base, new, tolerance, cost_floor, no_cost, changed_only, schemes, out } => {
+            let options = CompareOptions { cost_floor, no_cost, changed_only, schemes, out };
+            compare_reports(&base, &new, &tolerance, options)
         }
         Command::Sweep { sweep, jobs, emit_jobs, case, summarize, out, threads } => {
             if let Err(code) = set_threads(threads) {
@@ -586,15 +591,22 @@ fn report(
 }
 
 /// `feather compare`: exit 0 without regressions, 1 with, 2 on bad input.
+/// `feather compare`'s switches.
+struct CompareOptions {
+    cost_floor: f64,
+    no_cost: bool,
+    changed_only: bool,
+    schemes: Option<String>,
+    out: Option<PathBuf>,
+}
+
 fn compare_reports(
     base: &std::path::Path,
     new: &std::path::Path,
     tolerance: &[String],
-    cost_floor: f64,
-    no_cost: bool,
-    changed_only: bool,
-    out: Option<PathBuf>,
+    options: CompareOptions,
 ) -> ExitCode {
+    let CompareOptions { cost_floor, no_cost, changed_only, schemes, out } = options;
     let mut tolerances = Tolerances { cost_floor_s: cost_floor, judge_cost: !no_cost, ..Tolerances::default() };
     for assignment in tolerance {
         if let Err(e) = tolerances.set(assignment) {
@@ -606,6 +618,24 @@ fn compare_reports(
         (Ok(b), Ok(n)) => (b, n),
         (Err(e), _) | (_, Err(e)) => {
             eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let (base, new) = match schemes.as_deref().map(|s| s.split_once('=')) {
+        None => (base, new),
+        Some(Some((b, n))) if !b.is_empty() && !n.is_empty() => {
+            let label = format!("{n} vs {b}");
+            let (base, new) = (only_scheme(&base, b, &label), only_scheme(&new, n, &label));
+            for (report, name) in [(&base, b), (&new, n)] {
+                if report.verification.results.is_empty() && report.galaxy.is_empty() {
+                    eprintln!("error: --schemes: no rows of the scheme `{name}`");
+                    return ExitCode::from(2);
+                }
+            }
+            (base, new)
+        }
+        Some(_) => {
+            eprintln!("error: --schemes: expected BASE_SCHEME=NEW_SCHEME, such as sph=sph+wendland_c4+n56");
             return ExitCode::from(2);
         }
     };
