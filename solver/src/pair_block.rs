@@ -13,7 +13,7 @@
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::kernel::{with_shape, Kernel};
-use crate::scheme::conductivity::{ConductionSignal, Conductivity};
+use crate::scheme::conductivity::Conductivity;
 use crate::scheme::{Scheme, Viscosity};
 use nalgebra::Vector2;
 
@@ -233,8 +233,7 @@ impl NeighbourBlock {
     ) {
         let n = self.len.min(BLOCK);
         let energy_pressure = centre.pressure * centre.inv_rho2;
-        let conductivity =
-            model.conductivity.unwrap_or(Conductivity { alpha: 0.0, signal: ConductionSignal::Velocity });
+        let conductivity = model.conductivity.unwrap_or_default();
         for k in 0..n {
             let (dx, dy) = (self.dx[k], self.dy[k]);
             let r2 = dx * dx + dy * dy;
@@ -281,6 +280,7 @@ mod tests {
     use super::*;
     use crate::eos::IdealGas;
     use crate::kernel::SceneKernel;
+    use crate::scheme::conductivity::ConductionSignal;
     use crate::scheme::{BalsaraSwitch, MonaghanViscosity, StandardSph};
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;

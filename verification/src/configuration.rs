@@ -75,6 +75,11 @@ impl SchemeConfig {
         Ok(config)
     }
 
+    /// Whether this is the formulation alone (as the thesis ran it).
+    pub fn is_plain(&self) -> bool {
+        *self == Self::plain(self.scheme)
+    }
+
     /// The configuration with the problem's own neighbour number (for a problem
     /// that varies it itself).
     pub fn without_neighbours(self) -> Self {

@@ -318,10 +318,10 @@ fn peak_metric(row: &Row<'_>, setting: &Setting, scheme: &SchemeConfig, peak: f6
 
 /// "SPH" and "rpSPH" for the plain formulations, the configuration's name otherwise.
 fn scheme_label(scheme: &SchemeConfig) -> String {
-    match *scheme {
-        s if s == SchemeConfig::plain(SchemeChoice::Sph) => "SPH".to_string(),
-        s if s == SchemeConfig::plain(SchemeChoice::Rpsph) => "rpSPH".to_string(),
-        s => s.name(),
+    match scheme.scheme {
+        _ if !scheme.is_plain() => scheme.name(),
+        SchemeChoice::Sph => "SPH".to_string(),
+        SchemeChoice::Rpsph => "rpSPH".to_string(),
     }
 }
 

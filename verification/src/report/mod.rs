@@ -79,7 +79,7 @@ pub struct ReportSweep {
 /// The formulations of the plain configurations among `schemes` (the studies
 /// vary the formulation only).
 fn plain_formulations(schemes: &[SchemeConfig]) -> Vec<SchemeChoice> {
-    schemes.iter().filter(|c| **c == SchemeConfig::plain(c.scheme)).map(|c| c.scheme).collect()
+    schemes.iter().filter(|c| c.is_plain()).map(|c| c.scheme).collect()
 }
 
 impl ReportPlan {
