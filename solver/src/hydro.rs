@@ -76,8 +76,8 @@ pub struct ForceModel<K, S, V, E, P> {
 /// Accelerations, du/dt (ideal gas only) and max_j |mu_ij| of the `active`
 /// particles (their neighbours may be any), with the viscosity
 /// evaluated at `viscosity_velocity` (the predicted velocity, SPEC.md section 5)
-/// and, for a viscosity with the shear switch, scaled by (f_i + f_j)/2 of
-/// `shear_switch` (not read otherwise); with conductivity, heat flows between
+/// and, for a switched viscosity, scaled by (f_i + f_j)/2 of
+/// `viscosity_factor` (not read otherwise); with conductivity, heat flows between
 /// the `internal_energy` values (the predicted ones the pressure was taken from).
 ///
 /// Pairs are r_ij < S max(h_i, h_j) with the kernel-averaged gradient
@@ -95,7 +95,7 @@ pub struct ForceModel<K, S, V, E, P> {
 pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
     viscosity_velocity: &[Vector2<f64>],
-    shear_switch: &[f64],
+    viscosity_factor: &[f64],
     internal_energy: &[f64],
     pair_particles: &mut Vec<PairParticle>,
     lists: &NeighbourLists,
@@ -126,7 +126,7 @@ pub fn compute_forces<K, S, V, E, P>(
         density: density[i],
         pressure: pressure[i],
         inv_rho2: 1.0 / (density[i] * density[i]),
-        switch: if V::SHEAR_SWITCH { shear_switch[i] } else { 0.0 },
+        switch: if V::SWITCHED { viscosity_factor[i] } else { 0.0 },
         internal_energy: if conducts { internal_energy[i] } else { 0.0 },
     };
     let n = position.len();

@@ -34,7 +34,7 @@ pub struct PairParticle {
     pub density: f64,
     pub pressure: f64,
     pub inv_rho2: f64,
-    /// The Balsara switch (0 when the viscosity does not use it).
+    /// The viscosity factor f_i (0 when the viscosity is not switched).
     pub switch: f64,
     /// The specific internal energy the pressure was taken from (read by the
     /// conductivity only).
@@ -250,7 +250,7 @@ impl NeighbourBlock {
                 0.5 * (centre.sound_speed + self.sound_speed[k]),
                 rho_ij,
             );
-            if V::SHEAR_SWITCH {
+            if V::SWITCHED {
                 pi_ij *= 0.5 * (centre.switch + self.switch[k]);
             }
             let term = model.scheme.pressure_term(centre.pressure, centre.inv_rho2, self.pressure[k], self.inv_rho2[k])
@@ -281,11 +281,11 @@ mod tests {
     use crate::eos::IdealGas;
     use crate::kernel::SceneKernel;
     use crate::scheme::conductivity::ConductionSignal;
-    use crate::scheme::{BalsaraSwitch, MonaghanViscosity, StandardSph};
+    use crate::scheme::{MonaghanViscosity, StandardSph, SwitchedViscosity, ViscositySwitches};
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    type Model = PairModel<SceneKernel, StandardSph, BalsaraSwitch<MonaghanViscosity>>;
+    type Model = PairModel<SceneKernel, StandardSph, SwitchedViscosity<MonaghanViscosity>>;
 
     fn random_particle(rng: &mut ChaCha8Rng) -> PairParticle {
         let h = rng.random_range(0.5..2.0);
@@ -309,7 +309,10 @@ mod tests {
         PairModel {
             kernel,
             scheme: StandardSph,
-            viscosity: BalsaraSwitch(MonaghanViscosity { alpha: 1.0, beta: 2.0 }),
+            viscosity: SwitchedViscosity {
+                viscosity: MonaghanViscosity { alpha: 1.0, beta: 2.0 },
+                switches: ViscositySwitches { balsara: true, time_dependent: None },
+            },
             conductivity: Some(Conductivity { alpha: 1.0, signal: ConductionSignal::Pressure }),
         }
     }

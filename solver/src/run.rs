@@ -22,7 +22,8 @@ use crate::scene::{
     SchemeChoice, SideConditions, ViscosityChoice,
 };
 use crate::scheme::{
-    BalsaraSwitch, MonaghanViscosity, NoViscosity, RelativePressureSph, Scheme, StandardSph, Viscosity,
+    MonaghanViscosity, NoViscosity, RelativePressureSph, Scheme, StandardSph, SwitchedViscosity, Viscosity,
+    ViscositySwitches,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Vector2;
@@ -277,11 +278,12 @@ fn with_scheme<K: Kernel, S: Scheme>(
     scheme: S,
 ) -> Result<RunSummary, RunFailure> {
     match scene.viscosity {
-        ViscosityChoice::Monaghan(MonaghanParameters { alpha, beta, balsara: false }) => {
+        ViscosityChoice::Monaghan(MonaghanParameters { alpha, beta, balsara: false, time_dependent: None }) => {
             with_viscosity(scene, options, observer, kernel, scheme, MonaghanViscosity { alpha, beta })
         }
-        ViscosityChoice::Monaghan(MonaghanParameters { alpha, beta, balsara: true }) => {
-            let viscosity = BalsaraSwitch(MonaghanViscosity { alpha, beta });
+        ViscosityChoice::Monaghan(MonaghanParameters { alpha, beta, balsara, time_dependent }) => {
+            let switches = ViscositySwitches { balsara, time_dependent };
+            let viscosity = SwitchedViscosity { viscosity: MonaghanViscosity { alpha, beta }, switches };
             with_viscosity(scene, options, observer, kernel, scheme, viscosity)
         }
         ViscosityChoice::None => with_viscosity(scene, options, observer, kernel, scheme, NoViscosity),
@@ -396,7 +398,7 @@ where
         let initial = totals(&sim.particles, &sim.model.potential, 0.0);
         output.write_totals(&initial, 0, 0.0, 0.0)?;
         output.write_snapshot(&sim.particles, sim.time, 0)?;
-        output.write_checkpoint(&sim.particles, sim.shear_switch(), sim.time, 0)?;
+        output.write_checkpoint(&sim.particles, sim.viscosity_factors(), sim.time, 0)?;
         let scale = momentum_scales(&sim.particles);
         (output, sim, initial, scale)
     };
@@ -432,7 +434,7 @@ where
         }
         if at_snapshot {
             output.write_snapshot(&sim.particles, sim.time, sim.steps)?;
-            output.write_checkpoint(&sim.particles, sim.shear_switch(), sim.time, sim.steps)?;
+            output.write_checkpoint(&sim.particles, sim.viscosity_factors(), sim.time, sim.steps)?;
             snapshots_written += 1;
             if log_lines {
                 eprintln!("{}", progress_line(time_at_start, sim.time, end, sim.steps, start.elapsed().as_secs_f64()));

@@ -15,7 +15,7 @@ use crate::ic::shear_layers::Layer;
 use crate::integrate::{IndividualSteps, TimeStepping};
 use crate::kernel::SceneKernel;
 use crate::potential::SpiralGalaxy;
-use crate::scheme::Conductivity;
+use crate::scheme::{Conductivity, TimeDependentViscosity};
 use crate::smoothing::NeighbourCountRule;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -344,19 +344,26 @@ pub enum ViscosityChoice {
 }
 
 /// Monaghan viscosity coefficients; the thesis standard alpha = 1, beta = 2,
-/// without the shear switch.
+/// without switches.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MonaghanParameters {
+    /// alpha, or its maximum with `time_dependent`.
     pub alpha: f64,
+    /// beta, or its maximum with `time_dependent`.
     pub beta: f64,
     /// Scale the pair term by the Balsara (1995) shear switch.
     pub balsara: bool,
+    /// A coefficient per particle that rises in shocks and decays elsewhere
+    /// (`feather::scheme::time_dependent_viscosity`), e.g.
+    /// `time_dependent = { alpha_min = 0.0, length = 0.05 }`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_dependent: Option<TimeDependentViscosity>,
 }
 
 impl Default for MonaghanParameters {
     fn default() -> Self {
-        Self { alpha: 1.0, beta: 2.0, balsara: false }
+        Self { alpha: 1.0, beta: 2.0, balsara: false, time_dependent: None }
     }
 }
 
@@ -744,9 +751,19 @@ impl Scene {
             finite("potential.pattern_speed", g.pattern_speed)?;
             non_negative("potential.ramp_time", g.ramp_time)?;
         }
-        if let ViscosityChoice::Monaghan(MonaghanParameters { alpha, beta, .. }) = self.viscosity {
+        if let ViscosityChoice::Monaghan(MonaghanParameters { alpha, beta, time_dependent, .. }) = self.viscosity {
             non_negative("viscosity.alpha", alpha)?;
             non_negative("viscosity.beta", beta)?;
+            if let Some(TimeDependentViscosity { alpha_min, length }) = time_dependent {
+                positive("viscosity.alpha (the maximum of a time-dependent coefficient)", alpha)?;
+                if !(0.0..=alpha).contains(&alpha_min) {
+                    return Err(format!(
+                        "viscosity.time_dependent.alpha_min: expected a number within [0, viscosity.alpha = {alpha}], \
+                         got {alpha_min}"
+                    ));
+                }
+                positive("viscosity.time_dependent.length", length)?;
+            }
         }
         if let Some(conductivity) = self.conductivity {
             non_negative("conductivity.alpha", conductivity.alpha)?;

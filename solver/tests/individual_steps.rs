@@ -5,9 +5,11 @@
 
 mod support;
 
+use feather::io::output::read_checkpoint;
 use feather::kernel::SceneKernel;
 use feather::run::{run_scene, RunOptions, RunSummary};
 use feather::scene::{MonaghanParameters, Scene, ViscosityChoice};
+use feather::scheme::TimeDependentViscosity;
 use std::path::Path;
 use support::{run_with_threads, same_files};
 
@@ -152,6 +154,54 @@ fn a_resumed_run_with_individual_steps_and_the_shear_switch_matches_the_uninterr
     let mut scene = sedov("steps = \"individual\"");
     scene.viscosity = ViscosityChoice::Monaghan(MonaghanParameters { balsara: true, ..MonaghanParameters::default() });
     resumed_run_matches_the_uninterrupted_one(scene);
+}
+
+/// The same with a time-dependent viscosity coefficient on top of the Balsara
+/// switch, whose alpha, div v and time of each particle's last evaluation the
+/// checkpoint must hold.
+#[test]
+fn a_resumed_run_with_individual_steps_and_a_time_dependent_viscosity_matches_the_uninterrupted_one() {
+    resumed_run_matches_the_uninterrupted_one(switched_sedov());
+}
+
+/// The Sedov scene with individual steps, the Balsara switch and a
+/// time-dependent viscosity coefficient.
+fn switched_sedov() -> Scene {
+    let mut scene = sedov("steps = \"individual\"");
+    scene.viscosity = ViscosityChoice::Monaghan(MonaghanParameters {
+        balsara: true,
+        time_dependent: Some(TimeDependentViscosity::default()),
+        ..MonaghanParameters::default()
+    });
+    scene
+}
+
+/// With individual steps the coefficient rises at the blast's shock and
+/// decays in the hot gas behind it; and the run is the same for 1 and 2
+/// threads. (Ahead of the shock the cold gas, c ~ 1e-3, is compressed by the
+/// shock's SPH precursor at Mach ~ 1, and its coefficient rises too.)
+#[test]
+fn a_time_dependent_viscosity_rises_at_the_blast_and_decays_behind_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    let a = run_with_threads(&switched_sedov(), 1, &one).unwrap();
+    let b = run_with_threads(&switched_sedov(), 2, &two).unwrap();
+    assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
+    same_files(&one, &two, &["snapshot_0001.npz", "snapshot_0002.npz", "conserved.csv", "checkpoint.npz"]);
+    let checkpoint = read_checkpoint(&one.join("checkpoint.npz")).unwrap();
+    let (p, alpha) = (&checkpoint.particles, &checkpoint.viscosity_factors.alpha);
+    let radius: Vec<f64> = p.position.iter().map(|x| x.norm()).collect();
+    let peak = (0..p.len()).max_by(|&i, &j| p.density[i].total_cmp(&p.density[j])).unwrap();
+    let shock = radius[peak];
+    let mean = |within: &dyn Fn(f64) -> bool| {
+        let a: Vec<f64> = (0..p.len()).filter(|&i| within(radius[i])).map(|i| alpha[i]).collect();
+        assert!(!a.is_empty());
+        a.iter().sum::<f64>() / a.len() as f64
+    };
+    let (at_shock, behind) = (mean(&|r| (r - shock).abs() < 0.02), mean(&|r| r < 0.5 * shock));
+    assert!(shock > 0.1, "shock at r = {shock}");
+    assert!(at_shock > 0.5, "mean alpha at the shock {at_shock}");
+    assert!(behind < 0.5 * at_shock, "mean alpha behind the shock {behind}, at it {at_shock}");
 }
 
 fn resumed_run_matches_the_uninterrupted_one(full: Scene) {

@@ -6,7 +6,8 @@ mod support;
 use feather::integrate::RunError;
 use feather::kernel::SceneKernel;
 use feather::run::{run_scene, RunFailure, RunOptions};
-use feather::scene::Scene;
+use feather::scene::{MonaghanParameters, Scene, ViscosityChoice};
+use feather::scheme::TimeDependentViscosity;
 use std::path::Path;
 use support::{run_with_threads, same_files};
 
@@ -40,15 +41,28 @@ end = 0.2
 
 const PERIODIC: &str = "min = [0.0, 0.0]\nmax = [1.0, 1.0]\nperiodic = [true, true]";
 
-/// The formulations with the thesis's kernel, and one with a Wendland kernel.
-const SCHEMES: [(&str, SceneKernel); 3] =
-    [("sph", SceneKernel::CubicSpline), ("rpsph", SceneKernel::CubicSpline), ("sph", SceneKernel::WendlandC4)];
+/// The formulations with the thesis's kernel, one with a Wendland kernel, and
+/// one with a time-dependent viscosity coefficient (`true`).
+const SCHEMES: [(&str, SceneKernel, bool); 4] = [
+    ("sph", SceneKernel::CubicSpline, false),
+    ("rpsph", SceneKernel::CubicSpline, false),
+    ("sph", SceneKernel::WendlandC4, false),
+    ("sph", SceneKernel::CubicSpline, true),
+];
 
-/// The test scene with `scheme` and `kernel`; `label` names its folders.
-fn scheme_scene(scheme: &str, kernel: SceneKernel) -> (Scene, String) {
+/// The test scene with `scheme`, `kernel` and, if `switched`, a time-dependent
+/// viscosity with the Balsara switch; the label names its folders.
+fn scheme_scene(scheme: &str, kernel: SceneKernel, switched: bool) -> (Scene, String) {
     let mut scene = scene(scheme, "", PERIODIC, "[0.3, -0.1]");
     scene.hydro.kernel = kernel;
-    (scene, format!("{scheme}-{}", kernel.name()))
+    if switched {
+        scene.viscosity = ViscosityChoice::Monaghan(MonaghanParameters {
+            balsara: true,
+            time_dependent: Some(TimeDependentViscosity::default()),
+            ..MonaghanParameters::default()
+        });
+    }
+    (scene, format!("{scheme}-{}{}", kernel.name(), if switched { "-switched" } else { "" }))
 }
 
 /// Every snapshot is identical byte for byte with 1 and 2 threads (gather loops,
@@ -56,8 +70,8 @@ fn scheme_scene(scheme: &str, kernel: SceneKernel) -> (Scene, String) {
 #[test]
 fn runs_are_bit_identical_for_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    for (scheme, kernel) in SCHEMES {
-        let (scene, scheme) = scheme_scene(scheme, kernel);
+    for (scheme, kernel, switched) in SCHEMES {
+        let (scene, scheme) = scheme_scene(scheme, kernel, switched);
         let one = dir.path().join(format!("{scheme}-1"));
         let two = dir.path().join(format!("{scheme}-2"));
         let a = run_with_threads(&scene, 1, &one).unwrap();
@@ -77,8 +91,8 @@ fn run_to(scene: &Scene, out: &Path, resume: bool) -> Result<feather::run::RunSu
 #[test]
 fn a_resumed_run_matches_the_uninterrupted_one_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
-    for (scheme, kernel) in SCHEMES {
-        let (full, scheme) = scheme_scene(scheme, kernel);
+    for (scheme, kernel, switched) in SCHEMES {
+        let (full, scheme) = scheme_scene(scheme, kernel, switched);
         let mut first_half = full.clone();
         first_half.time.end = full.time.end / 2.0;
         let (whole, pieces) = (dir.path().join(format!("{scheme}-whole")), dir.path().join(format!("{scheme}-pieces")));

@@ -46,6 +46,26 @@ const CASES: &[(&str, &str, &str)] = &[
     ("conductivity with isothermal gas", "[time]", "[conductivity]\nalpha = 1.0\n[time]"),
     ("unknown conductivity signal", "[time]", "[conductivity]\nsignal = \"heat\"\n[time]"),
     ("negative viscosity", "[time]", "[viscosity]\nkind = \"monaghan\"\nalpha = -1.0\n[time]"),
+    (
+        "time-dependent viscosity floor above its maximum",
+        "[time]",
+        "[viscosity]\nkind = \"monaghan\"\nalpha = 1.0\ntime_dependent = { alpha_min = 1.5 }\n[time]",
+    ),
+    (
+        "time-dependent viscosity without a decay length",
+        "[time]",
+        "[viscosity]\nkind = \"monaghan\"\ntime_dependent = { length = 0.0 }\n[time]",
+    ),
+    (
+        "time-dependent viscosity without a maximum",
+        "[time]",
+        "[viscosity]\nkind = \"monaghan\"\nalpha = 0.0\ntime_dependent = {}\n[time]",
+    ),
+    (
+        "unknown time-dependent viscosity key",
+        "[time]",
+        "[viscosity]\nkind = \"monaghan\"\ntime_dependent = { tau = 2.0 }\n[time]",
+    ),
     ("neighbour bounds reversed", "[time]", "[smoothing]\nn_min = 40\nn_max = 30\n[time]"),
     ("zero time-step floor", "end = 0.1", "end = 0.1\ndt_min = 0.0"),
     ("jitter of a whole spacing", "density = 1.0", "density = 1.0\njitter = 1.0"),

@@ -2,12 +2,12 @@
 //! section 8 chosen on top of it, as `feather verify --schemes` and the reports
 //! name them: the formulation first, then the ingredients joined by `+`
 //! (`sph`, `rpsph`, `sph+wendland_c4`, `sph+wendland_c4+n48`,
-//! `sph+conductivity`).
+//! `sph+conductivity`, `sph+viscosity_switch`).
 
 use crate::problem::ProblemError;
 use feather::kernel::SceneKernel;
-use feather::scene::{EosChoice, Scene, SchemeChoice};
-use feather::scheme::{ConductionSignal, Conductivity};
+use feather::scene::{EosChoice, Scene, SchemeChoice, ViscosityChoice};
+use feather::scheme::{ConductionSignal, Conductivity, TimeDependentViscosity};
 use feather::smoothing::NeighbourCountRule;
 use std::fmt;
 
@@ -21,12 +21,16 @@ pub struct SchemeConfig {
     /// Price's (2008) artificial conductivity with alpha_u = 1 and the given signal
     /// speed (`conductivity`: Price's, `conductivity_velocity`: |v_ij . r_hat|).
     pub conductivity: Option<ConductionSignal>,
+    /// The time-dependent viscosity coefficient (`viscosity_switch`) with its
+    /// default parameters, on top of the problem's Monaghan viscosity (whose
+    /// alpha and beta become the maxima).
+    pub viscosity_switch: bool,
 }
 
 impl SchemeConfig {
     /// The formulation alone, with the thesis's kernel and the problem's neighbour number.
     pub const fn plain(scheme: SchemeChoice) -> Self {
-        Self { scheme, kernel: SceneKernel::CubicSpline, neighbours: None, conductivity: None }
+        Self { scheme, kernel: SceneKernel::CubicSpline, neighbours: None, conductivity: None, viscosity_switch: false }
     }
 
     /// Parses a name such as `sph+wendland_c4+n48`; the error says what is wrong in one line.
@@ -45,7 +49,12 @@ impl SchemeConfig {
                 "conductivity_velocity" => Some(ConductionSignal::Velocity),
                 _ => None,
             };
-            if let Some(signal) = signal {
+            if part == "viscosity_switch" {
+                if config.viscosity_switch {
+                    return Err(format!("`{name}`: more than one viscosity_switch"));
+                }
+                config.viscosity_switch = true;
+            } else if let Some(signal) = signal {
                 if config.conductivity.is_some() {
                     return Err(format!("`{name}`: more than one conductivity"));
                 }
@@ -67,7 +76,7 @@ impl SchemeConfig {
                 let kernels: Vec<&str> = SceneKernel::ALL.iter().map(|k| k.name()).collect();
                 return Err(format!(
                     "`{name}`: unknown ingredient `{part}`, expected a kernel ({}), a neighbour number such as n48, \
-                     conductivity or conductivity_velocity",
+                     conductivity, conductivity_velocity or viscosity_switch",
                     kernels.join(", ")
                 ));
             }
@@ -97,9 +106,14 @@ impl SchemeConfig {
     /// the window [22, 42] of N_av = 32 scaled to it (the same fractions of N_av).
     /// The conductivity is set on an ideal gas only: an isothermal gas has no
     /// internal energy to conduct, so there the configuration runs without it.
+    /// The viscosity switch acts on a Monaghan viscosity (with or without the
+    /// Balsara factor); a problem without viscosity stays without.
     pub fn configure(&self, mut scene: Scene) -> Result<Scene, ProblemError> {
         scene.hydro.scheme = self.scheme;
         scene.hydro.kernel = self.kernel;
+        if let (true, ViscosityChoice::Monaghan(parameters)) = (self.viscosity_switch, &mut scene.viscosity) {
+            parameters.time_dependent = Some(TimeDependentViscosity::default());
+        }
         if matches!(scene.eos, EosChoice::IdealGas(_)) {
             scene.conductivity = self.conductivity.map(|signal| Conductivity { alpha: 1.0, signal });
         }
@@ -139,6 +153,9 @@ impl fmt::Display for SchemeConfig {
             Some(ConductionSignal::Velocity) => f.write_str("+conductivity_velocity")?,
             None => {}
         }
+        if self.viscosity_switch {
+            f.write_str("+viscosity_switch")?;
+        }
         Ok(())
     }
 }
@@ -157,6 +174,8 @@ mod tests {
             "sph+n24",
             "sph+conductivity",
             "sph+wendland_c4+n48+conductivity_velocity",
+            "sph+viscosity_switch",
+            "rpsph+wendland_c4+n56+conductivity+viscosity_switch",
         ] {
             assert_eq!(SchemeConfig::parse(name).unwrap().name(), name);
         }
@@ -174,6 +193,7 @@ mod tests {
             ("sph+n40+n48", "more than one neighbour number"),
             ("sph+conductivity+conductivity_velocity", "more than one conductivity"),
             ("sph+n4", "outside 8..=400"),
+            ("sph+viscosity_switch+viscosity_switch", "more than one viscosity_switch"),
             ("sph+", "unknown ingredient ``"),
         ] {
             let error = SchemeConfig::parse(name).unwrap_err();

@@ -24,7 +24,7 @@ use crate::neighbours::{NeighbourGrid, NeighbourLists};
 use crate::pair_block::PairParticle;
 use crate::particles::{Particles, PermuteScratch};
 use crate::potential::ExternalPotential;
-use crate::scheme::balsara::compute_shear_switch;
+use crate::scheme::viscosity_factor::{compute_viscosity_factors, ViscosityFactors};
 use crate::scheme::{Scheme, Viscosity};
 use crate::smoothing::NeighbourCountRule;
 use nalgebra::Vector2;
@@ -120,8 +120,9 @@ pub struct Simulation<K, S, V, E, P> {
     lists: NeighbourLists,
     permute_scratch: PermuteScratch,
     predicted_velocity: Vec<Vector2<f64>>,
-    /// Balsara switch f_i, in the particles' current order (viscosities with the switch only).
-    shear_switch: Vec<f64>,
+    /// The viscosity factors f_i and their history, in the particles' current
+    /// order (switched viscosities only).
+    viscosity_factors: ViscosityFactors,
     predicted_energy: Vec<f64>,
     /// The force loop's packed particle fields (`crate::hydro::compute_forces`).
     pair_particles: Vec<PairParticle>,
@@ -162,8 +163,8 @@ where
     /// Nothing is recomputed, so the next step is bit for bit the one the
     /// interrupted run would have taken. With individual steps the neighbour
     /// lists are listed again (in place) for the limiter of the first block,
-    /// and the checkpoint's Balsara switch is what the inactive particles of
-    /// its first substeps show their active neighbours.
+    /// and the checkpoint's viscosity factors are what the inactive particles
+    /// of its first substeps show their active neighbours.
     pub fn resume(
         checkpoint: Checkpoint,
         domain: Domain,
@@ -172,11 +173,11 @@ where
         stepping: TimeStepping,
         hydro: bool,
     ) -> Result<Self, RunError> {
-        let Checkpoint { particles, time, step, shear_switch, .. } = checkpoint;
+        let Checkpoint { particles, time, step, viscosity_factors, .. } = checkpoint;
         let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, hydro)?;
         sim.steps = step;
-        if V::SHEAR_SWITCH && shear_switch.len() == sim.particles.len() {
-            sim.shear_switch = shear_switch;
+        if V::SWITCHED && viscosity_factors.fits(sim.particles.len()) {
+            sim.viscosity_factors = viscosity_factors;
         }
         if hydro && stepping.individual.is_some() {
             sim.list_every_particle_in_place();
@@ -241,7 +242,7 @@ where
             lists: NeighbourLists::default(),
             permute_scratch: PermuteScratch::default(),
             predicted_velocity: Vec::new(),
-            shear_switch: Vec::new(),
+            viscosity_factors: ViscosityFactors::default(),
             predicted_energy: Vec::new(),
             pair_particles: Vec::new(),
             timeline: None,
@@ -434,25 +435,28 @@ where
         Ok(active_indices)
     }
 
-    /// The shear switch (when the viscosity has one, from the predicted
-    /// velocities) and the forces of the `active` particles, with the viscosity
-    /// at the predicted velocity.
+    /// The viscosity factors (when the viscosity is switched, from the
+    /// predicted velocities) and the forces of the `active` particles, with the
+    /// viscosity at the predicted velocity.
     fn forces(&mut self, active: Active<'_>) {
-        if V::SHEAR_SWITCH {
-            compute_shear_switch(
-                &mut self.shear_switch,
+        if V::SWITCHED {
+            compute_viscosity_factors(
+                &mut self.viscosity_factors,
                 &self.particles,
                 &self.predicted_velocity,
                 &self.lists,
                 &self.domain,
                 self.model.kernel,
+                self.model.viscosity.switches(),
+                self.model.viscosity.coefficients().0,
+                self.time,
                 active,
             );
         }
         compute_forces(
             &mut self.particles,
             &self.predicted_velocity,
-            &self.shear_switch,
+            &self.viscosity_factors.factor,
             &self.predicted_energy,
             &mut self.pair_particles,
             &self.lists,
@@ -463,9 +467,10 @@ where
         );
     }
 
-    /// The Balsara switch f_i of the last force evaluation (empty without one).
-    pub fn shear_switch(&self) -> &[f64] {
-        &self.shear_switch
+    /// The viscosity factors of the last force evaluations (empty without a
+    /// switched viscosity).
+    pub fn viscosity_factors(&self) -> &ViscosityFactors {
+        &self.viscosity_factors
     }
 
     /// Test-particle accelerations: `a_i = a_ext(r_i, t)`, the external term of
@@ -528,10 +533,8 @@ where
             let p = &self.particles;
             self.tree.build(&p.position, &p.h, K::SUPPORT, &self.domain);
         }
-        // Inactive particles keep their switch from their last step.
-        if self.shear_switch.len() == order.len() {
-            self.shear_switch = order.iter().map(|&k| self.shear_switch[k as usize]).collect();
-        }
+        // Inactive particles keep their factors from their last step.
+        self.viscosity_factors.permute(order);
     }
 
     /// The neighbour search of a substep with only the `active` particles (sorted)

@@ -9,6 +9,7 @@
 use super::npz::{array_names, read_f64, read_u64, NpzWriter};
 use crate::diagnostics::Totals;
 use crate::particles::Particles;
+use crate::scheme::viscosity_factor::ViscosityFactors;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -109,19 +110,22 @@ impl RunOutput {
     }
 
     /// Writes `checkpoint.npz`: the whole state after `step` steps and `snapshots`
-    /// snapshots, with the Balsara switch of the last force evaluation
-    /// (empty without one; [`read_checkpoint`] restores it).
+    /// snapshots, with the viscosity factors of the last force evaluations and
+    /// their history (empty without a switched viscosity; [`read_checkpoint`]
+    /// restores them).
     pub fn write_checkpoint(
         &self,
         particles: &Particles,
-        shear_switch: &[f64],
+        factors: &ViscosityFactors,
         time: f64,
         step: u64,
     ) -> std::io::Result<()> {
         let p = particles;
         let n = p.len();
         atomically(&self.dir.join("checkpoint.npz"), |npz| {
-            npz.add_f64("shear_switch", &[shear_switch.len()], shear_switch)?;
+            for (name, field) in FACTOR_ARRAYS.into_iter().zip(factors.fields()) {
+                npz.add_f64(name, &[field.len()], field)?;
+            }
             add_snapshot_arrays(npz, p, time, step)?;
             npz.add_u64("snapshots", &[], &[self.snapshots as u64])?;
             npz.add_f64("acceleration", &[n, 2], &flat(&p.acceleration))?;
@@ -210,9 +214,26 @@ pub struct Checkpoint {
     pub step: u64,
     /// Snapshots written before it (the next is `snapshot_{snapshots:04}.npz`).
     pub snapshots: usize,
-    /// The Balsara switch f_i of the last force evaluation, in the particles'
-    /// order; empty without one (or in a checkpoint written before it was kept).
-    pub shear_switch: Vec<f64>,
+    /// The viscosity factors and their history, in the particles' order;
+    /// empty without a switched viscosity.
+    pub viscosity_factors: ViscosityFactors,
+}
+
+/// The checkpoint's arrays of [`ViscosityFactors::fields`], in their order.
+const FACTOR_ARRAYS: [&str; 4] = ["viscosity_factor", "viscosity_alpha", "previous_divergence", "divergence_time"];
+
+/// The viscosity factors of a checkpoint: each array empty or one value per
+/// particle, all four present.
+fn read_factors(path: &Path, n: usize) -> std::io::Result<ViscosityFactors> {
+    let mut factors = ViscosityFactors::default();
+    for (name, field) in FACTOR_ARRAYS.into_iter().zip(factors.fields_mut()) {
+        let (_, values) = read_f64(path, name)?;
+        if !(values.is_empty() || values.len() == n) {
+            return Err(invalid(path, name));
+        }
+        *field = values;
+    }
+    Ok(factors)
 }
 
 fn scalar_f64(path: &Path, name: &str) -> std::io::Result<f64> {
@@ -248,8 +269,11 @@ fn vectors(flat: &[f64]) -> Vec<nalgebra::Vector2<f64>> {
 const SNAPSHOT_ARRAYS: [&str; 9] = ["time", "step", "id", "position", "velocity", "mass", "h", "density", "pressure"];
 
 /// The arrays a checkpoint adds.
-const CHECKPOINT_ARRAYS: [&str; 8] = [
-    "shear_switch",
+const CHECKPOINT_ARRAYS: [&str; 11] = [
+    "viscosity_factor",
+    "viscosity_alpha",
+    "previous_divergence",
+    "divergence_time",
     "snapshots",
     "acceleration",
     "sound_speed",
@@ -301,12 +325,7 @@ pub fn read_checkpoint(path: &Path) -> std::io::Result<Checkpoint> {
         time: scalar_f64(path, "time")?,
         step: scalar_u64(path, "step")?,
         snapshots: scalar_u64(path, "snapshots")? as usize,
-        shear_switch: match read_f64(path, "shear_switch") {
-            Ok((_, switch)) if switch.len() == n || switch.is_empty() => switch,
-            Ok(_) => return Err(invalid(path, "shear_switch")),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-            Err(e) => return Err(e),
-        },
+        viscosity_factors: read_factors(path, n)?,
     })
 }
 

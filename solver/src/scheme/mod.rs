@@ -2,19 +2,23 @@
 //!
 //! A [`Scheme`] supplies the pressure part of the pair force; the shared force loop
 //! (`crate::hydro::compute_forces`, its pair terms in `crate::pair_block`) adds the
-//! kernel-averaged gradient, the artificial viscosity and the external potential.
+//! kernel-averaged gradient, the artificial viscosity (with its per-particle
+//! factors, `viscosity_factor`) and the external potential.
 
 pub mod balsara;
 pub mod conductivity;
 pub mod rpsph;
 pub mod sph;
+pub mod time_dependent_viscosity;
 pub mod viscosity;
+pub mod viscosity_factor;
 
-pub use balsara::BalsaraSwitch;
 pub use conductivity::{ConductionSignal, Conductivity};
 pub use rpsph::RelativePressureSph;
 pub use sph::StandardSph;
+pub use time_dependent_viscosity::TimeDependentViscosity;
 pub use viscosity::{MonaghanViscosity, NoViscosity, Viscosity};
+pub use viscosity_factor::{SwitchedViscosity, ViscositySwitches};
 
 /// The pressure term of the momentum equation, multiplying `-m_j gW_ij`, from the
 /// pressures and the inverse squared densities 1/rho^2 (taken once per particle,

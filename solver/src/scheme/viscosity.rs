@@ -9,14 +9,21 @@
 //! with arithmetic means h_ij, c_ij, rho_ij. Taking `min(v_ij . r_ij, 0)` in mu_ij
 //! gives mu_ij = Pi_ij = 0 for receding pairs without a branch.
 
+use crate::scheme::viscosity_factor::ViscositySwitches;
+
 /// The pair viscosity term Pi_ij and |mu_ij| (for the signal-speed time step).
 pub trait Viscosity: Sync + Send + Copy + 'static {
     const NAME: &'static str;
-    /// Whether the force loop scales the pair term by the Balsara shear switch
-    /// (`crate::scheme::balsara`).
-    const SHEAR_SWITCH: bool = false;
-    /// (alpha, beta) for the time-step criterion; zero when off.
+    /// Whether the force loop scales the pair term by the particles' factors
+    /// (f_i + f_j)/2 (`crate::scheme::viscosity_factor`).
+    const SWITCHED: bool = false;
+    /// (alpha, beta), the maxima under a time-dependent coefficient, for the
+    /// time-step criterion; zero when off.
     fn coefficients(&self) -> (f64, f64);
+    /// The factors that scale the pair term, when [`Self::SWITCHED`].
+    fn switches(&self) -> ViscositySwitches {
+        ViscositySwitches::default()
+    }
     /// Returns (Pi_ij, |mu_ij|) for separation `r_dot_v = v_ij . r_ij`, `r2 = r_ij^2`.
     fn pair(&self, r_dot_v: f64, r2: f64, h_ij: f64, c_ij: f64, rho_ij: f64) -> (f64, f64);
 }
