@@ -16,7 +16,7 @@ use feather::integrate::{Simulation, TimeStepping};
 use feather::kernel::SceneKernel;
 use feather::neighbours::{NeighbourGrid, NeighbourLists};
 use feather::scheme::{RelativePressureSph, StandardSph};
-use feather::smoothing::NeighbourCountRule;
+use feather::smoothing::SmoothingRule;
 use feather_benchmarks::{box_model, box_simulation, density_f32, evolved_disk, neighbour_search, VISCOSITY};
 use std::time::Duration;
 
@@ -64,7 +64,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "density", n);
             group.bench_function(BenchmarkId::new("cubic_spline", n), |b| {
-                b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, Active::All))
+                b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, false, Active::All))
             });
             let position: Vec<[f32; 2]> = particles.position.iter().map(|p| [p.x as f32, p.y as f32]).collect();
             let mass: Vec<f32> = particles.mass.iter().map(|&m| m as f32).collect();
@@ -96,6 +96,7 @@ fn uniform_box(c: &mut Criterion) {
                         sim.lists(),
                         &sim.domain,
                         &sph,
+                        false,
                         0.0,
                         Active::All,
                     )
@@ -112,6 +113,7 @@ fn uniform_box(c: &mut Criterion) {
                         sim.lists(),
                         &sim.domain,
                         &rpsph,
+                        false,
                         0.0,
                         Active::All,
                     )
@@ -137,14 +139,13 @@ fn galaxy_disk(c: &mut Criterion) {
         potential: galaxy,
         conductivity: None,
     };
-    let mut sim =
-        Simulation::new(particles, domain, model, NeighbourCountRule::default(), TimeStepping::default(), time)
-            .expect("evolved disk is a valid state");
+    let mut sim = Simulation::new(particles, domain, model, SmoothingRule::default(), TimeStepping::default(), time)
+        .expect("evolved disk is a valid state");
     let mut group = group_settings(c, "galaxy_disk", n);
     bench_neighbour_search(&mut group, BenchmarkId::new("grid_and_pairs", n), &sim.particles, &sim.domain);
     let mut particles = sim.particles.clone();
     group.bench_function(BenchmarkId::new("density", n), |b| {
-        b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, Active::All))
+        b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, false, Active::All))
     });
     let dt = sim.time_step().dt;
     group.bench_function(BenchmarkId::new("sph_kdk_step", n), |b| b.iter(|| sim.step(dt).expect("step")));

@@ -16,7 +16,7 @@ use feather::potential::{NoPotential, SpiralGalaxy};
 use feather::run::{run_scene_observed, RunOptions};
 use feather::scene::Scene;
 use feather::scheme::{MonaghanViscosity, RelativePressureSph, Scheme, StandardSph};
-use feather::smoothing::NeighbourCountRule;
+use feather::smoothing::SmoothingRule;
 use std::path::Path;
 
 /// The thesis-standard viscosity.
@@ -63,7 +63,7 @@ pub fn box_simulation<S: Scheme>(
         particles,
         domain,
         box_model(kernel, scheme),
-        NeighbourCountRule::default(),
+        SmoothingRule::default(),
         TimeStepping::default(),
         0.0,
     )
@@ -131,7 +131,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
             neighbour_search(&mut grid, &mut lists, &sim.particles, &sim.domain);
         }),
         timing("density", "-", &mut || {
-            compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, Active::All)
+            compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, false, Active::All)
         }),
         timing("force", "sph", &mut || {
             compute_forces(
@@ -143,6 +143,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
                 sim.lists(),
                 &sim.domain,
                 &sph,
+                false,
                 0.0,
                 Active::All,
             )
@@ -157,6 +158,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
                 sim.lists(),
                 &sim.domain,
                 &rpsph,
+                false,
                 0.0,
                 Active::All,
             )

@@ -20,27 +20,49 @@ use rayon::prelude::*;
 
 /// Density by summation over r_ij < S h_i, self included: `rho_i = sum_j m_j W(r_ij, h_i)`,
 /// with the r_ij the neighbour lists hold, for the `active` particles. Also
-/// records their neighbour counts N_i.
-pub fn compute_density<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, kernel: K, active: Active<'_>) {
-    with_shape!(kernel, |shape| density_with_shape(particles, lists, shape, active))
+/// records their neighbour counts N_i and, with `grad_h`, their grad-h factors
+/// `Omega_i = 1 + (h_i / (2 rho_i)) sum_j m_j dW(r_ij, h_i)/dh` (SPEC.md section 8.2).
+pub fn compute_density<K: Kernel>(
+    particles: &mut Particles,
+    lists: &NeighbourLists,
+    kernel: K,
+    grad_h: bool,
+    active: Active<'_>,
+) {
+    with_shape!(kernel, |shape| match grad_h {
+        true => density_with_shape::<_, true>(particles, lists, shape, active),
+        false => density_with_shape::<_, false>(particles, lists, shape, active),
+    })
 }
 
 /// [`compute_density`] with a kernel of a fixed shape.
-fn density_with_shape<K: Kernel>(particles: &mut Particles, lists: &NeighbourLists, kernel: K, active: Active<'_>) {
-    let Particles { mass, h, density, neighbour_count, .. } = particles;
+fn density_with_shape<K: Kernel, const GRAD_H: bool>(
+    particles: &mut Particles,
+    lists: &NeighbourLists,
+    kernel: K,
+    active: Active<'_>,
+) {
+    let Particles { mass, h, density, neighbour_count, omega, .. } = particles;
     let (mass, h) = (&*mass, &*h);
     let sum = |i: usize| {
         let (own, r2) = lists.own_with_r2(i);
         let inv_h = 1.0 / h[i];
-        let mut sum = 0.0;
+        let (mut sum, mut dsum_dh) = (0.0, 0.0);
         for (&j, &r2) in own.iter().zip(r2) {
-            sum += mass[j as usize] * kernel.w_inv(r2.sqrt(), inv_h);
+            let r = r2.sqrt();
+            let w = kernel.w_inv(r, inv_h);
+            sum += mass[j as usize] * w;
+            if GRAD_H {
+                dsum_dh -= mass[j as usize] * (2.0 * w + r * kernel.dw_dr_inv(r, inv_h)) * inv_h;
+            }
         }
-        (sum, own.len() as u32)
+        let omega = if GRAD_H { 1.0 + h[i] * dsum_dh / (2.0 * sum) } else { 1.0 };
+        (sum, own.len() as u32, omega)
     };
-    evaluate(active, h.len(), sum, |i, (rho, count)| {
+    evaluate(active, h.len(), sum, |i, (rho, count, o)| {
         density[i] = rho;
         neighbour_count[i] = count;
+        omega[i] = o;
     });
 }
 
@@ -82,7 +104,9 @@ pub struct ForceModel<K, S, V, E, P> {
 ///
 /// Pairs are r_ij < S max(h_i, h_j) with the kernel-averaged gradient
 /// `gW_ij = 0.5 [grad_i W(r_ij, h_i) + grad_i W(r_ij, h_j)]`. The energy equation is
-/// `du_i/dt = sum_j m_j (P_i/rho_i^2 + Pi_ij/2) v_ij . gW_ij`.
+/// `du_i/dt = sum_j m_j (P_i/rho_i^2 + Pi_ij/2) v_ij . gW_ij`. With `grad_h` (h
+/// from the density) the pressure terms take each particle's own gradient and
+/// 1/(Omega rho^2) instead (SPEC.md section 8.2, `crate::pair_block`).
 ///
 /// The pair terms are evaluated in blocks of gathered neighbours
 /// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, and the
@@ -101,6 +125,7 @@ pub fn compute_forces<K, S, V, E, P>(
     lists: &NeighbourLists,
     domain: &Domain,
     model: &ForceModel<K, S, V, E, P>,
+    grad_h: bool,
     time: f64,
     active: Active<'_>,
 ) where
@@ -111,10 +136,20 @@ pub fn compute_forces<K, S, V, E, P>(
     P: ExternalPotential,
 {
     let Particles {
-        position, mass, h, density, pressure, sound_speed, acceleration, internal_energy_rate, max_mu, ..
+        position,
+        mass,
+        h,
+        density,
+        pressure,
+        sound_speed,
+        acceleration,
+        internal_energy_rate,
+        max_mu,
+        omega,
+        ..
     } = particles;
-    let (position, mass, h, density, pressure, sound_speed) =
-        (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed);
+    let (position, mass, h, density, pressure, sound_speed, omega) =
+        (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed, &*omega);
     let conducts = E::EVOLVES_ENERGY && model.conductivity.is_some();
     let pack = |i: usize| PairParticle {
         position: position[i],
@@ -125,7 +160,7 @@ pub fn compute_forces<K, S, V, E, P>(
         sound_speed: sound_speed[i],
         density: density[i],
         pressure: pressure[i],
-        inv_rho2: 1.0 / (density[i] * density[i]),
+        inv_rho2: if grad_h { 1.0 / (omega[i] * density[i] * density[i]) } else { 1.0 / (density[i] * density[i]) },
         switch: if V::SWITCHED { viscosity_factor[i] } else { 0.0 },
         internal_energy: if conducts { internal_energy[i] } else { 0.0 },
     };
@@ -156,6 +191,7 @@ pub fn compute_forces<K, S, V, E, P>(
         scheme: model.scheme,
         viscosity: model.viscosity,
         conductivity: model.conductivity,
+        grad_h,
     };
     let pair_sums = |block: &mut Box<NeighbourBlock>, i: usize| {
         let centre = pair_particles[i];

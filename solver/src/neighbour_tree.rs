@@ -232,6 +232,38 @@ impl NeighbourTree {
         count
     }
 
+    /// Calls `visit(j, r_ij^2)` for every particle j with |x - x_j| < radius
+    /// (positions of the last refit), in the order of the walk.
+    pub fn for_each_within(&self, x: &Vector2<f64>, radius: f64, visit: impl FnMut(usize, f64)) {
+        if self.is_open() {
+            self.for_each_within_in::<false>(x, radius, visit);
+        } else {
+            self.for_each_within_in::<true>(x, radius, visit);
+        }
+    }
+
+    fn for_each_within_in<const PERIODIC: bool>(
+        &self,
+        x: &Vector2<f64>,
+        radius: f64,
+        mut visit: impl FnMut(usize, f64),
+    ) {
+        let r2max = radius * radius;
+        self.walk::<PERIODIC>(
+            x,
+            x,
+            |_| radius,
+            |slots| {
+                for slot in slots {
+                    let r2 = self.separation::<PERIODIC>(x, &self.positions[slot]).norm_squared();
+                    if r2 < r2max {
+                        visit(self.order[slot] as usize, r2);
+                    }
+                }
+            },
+        );
+    }
+
     fn is_open(&self) -> bool {
         self.domain.as_ref().expect("tree searched before refit").periodic == [false, false]
     }

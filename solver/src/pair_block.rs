@@ -61,6 +61,8 @@ pub struct PairModel<K, S, V> {
     pub viscosity: V,
     /// Artificial conductivity (ideal gas only; ignored otherwise).
     pub conductivity: Option<Conductivity>,
+    /// The grad-h form of the pressure terms (h from the density).
+    pub grad_h: bool,
 }
 
 /// Up to [`BLOCK`] neighbours of one particle, field by field, with the pair
@@ -126,20 +128,30 @@ impl NeighbourBlock {
         model: &PairModel<K, S, V>,
         sums: &mut PairSums,
     ) {
-        let PairModel { kernel, scheme, viscosity, conductivity } = *model;
+        let PairModel { kernel, scheme, viscosity, conductivity, grad_h } = *model;
         let (c, n, p, d) = (centre, neighbours, particles, domain);
+        let conducts = conductivity.is_some() && E::EVOLVES_ENERGY;
         with_shape!(kernel, |shape| {
-            let model = PairModel { kernel: shape, scheme, viscosity, conductivity };
-            match conductivity {
-                Some(_) if E::EVOLVES_ENERGY => self.accumulate_shape::<_, S, V, E, true>(c, n, p, d, &model, sums),
-                _ => self.accumulate_shape::<_, S, V, E, false>(c, n, p, d, &model, sums),
+            let model = PairModel { kernel: shape, scheme, viscosity, conductivity, grad_h };
+            match (conducts, grad_h) {
+                (true, false) => self.accumulate_shape::<_, S, V, E, true, false>(c, n, p, d, &model, sums),
+                (false, false) => self.accumulate_shape::<_, S, V, E, false, false>(c, n, p, d, &model, sums),
+                (true, true) => self.accumulate_shape::<_, S, V, E, true, true>(c, n, p, d, &model, sums),
+                (false, true) => self.accumulate_shape::<_, S, V, E, false, true>(c, n, p, d, &model, sums),
             }
         })
     }
 
     /// [`Self::accumulate`] with a kernel of a fixed shape, with the conductivity
-    /// term when `CONDUCT`.
-    fn accumulate_shape<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
+    /// term when `CONDUCT` and the grad-h pressure terms when `GRAD_H`.
+    fn accumulate_shape<
+        K: Kernel,
+        S: Scheme,
+        V: Viscosity,
+        E: EquationOfState,
+        const CONDUCT: bool,
+        const GRAD_H: bool,
+    >(
         &mut self,
         centre: &PairParticle,
         neighbours: &[u32],
@@ -150,7 +162,7 @@ impl NeighbourBlock {
     ) {
         for block in neighbours.chunks(BLOCK) {
             self.gather::<CONDUCT>(centre, block, particles, domain);
-            self.evaluate_dispatch::<K, S, V, E, CONDUCT>(centre, model);
+            self.evaluate_dispatch::<K, S, V, E, CONDUCT, GRAD_H>(centre, model);
             for k in 0..self.len {
                 sums.acceleration.x += self.ax[k];
                 sums.acceleration.y += self.ay[k];
@@ -195,7 +207,14 @@ impl NeighbourBlock {
     }
 
     #[inline]
-    fn evaluate_dispatch<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
+    fn evaluate_dispatch<
+        K: Kernel,
+        S: Scheme,
+        V: Viscosity,
+        E: EquationOfState,
+        const CONDUCT: bool,
+        const GRAD_H: bool,
+    >(
         &mut self,
         centre: &PairParticle,
         model: &PairModel<K, S, V>,
@@ -203,30 +222,40 @@ impl NeighbourBlock {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked on the line above.
-            unsafe { self.evaluate_avx2::<K, S, V, E, CONDUCT>(centre, model) };
+            unsafe { self.evaluate_avx2::<K, S, V, E, CONDUCT, GRAD_H>(centre, model) };
             return;
         }
-        self.evaluate::<K, S, V, E, CONDUCT>(centre, model);
+        self.evaluate::<K, S, V, E, CONDUCT, GRAD_H>(centre, model);
     }
 
     /// [`Self::evaluate`] compiled for AVX2 (four f64 lanes instead of two).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn evaluate_avx2<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
+    fn evaluate_avx2<
+        K: Kernel,
+        S: Scheme,
+        V: Viscosity,
+        E: EquationOfState,
+        const CONDUCT: bool,
+        const GRAD_H: bool,
+    >(
         &mut self,
         centre: &PairParticle,
         model: &PairModel<K, S, V>,
     ) {
-        self.evaluate::<K, S, V, E, CONDUCT>(centre, model);
+        self.evaluate::<K, S, V, E, CONDUCT, GRAD_H>(centre, model);
     }
 
     /// The pair terms of every gathered neighbour: SPEC.md section 4 with the
     /// kernel-averaged gradient `gW_ij = 0.5 [grad W(r_ij, h_i) + grad W(r_ij, h_j)]`.
     /// With `CONDUCT`, du/dt gains the artificial conductivity
     /// (`crate::scheme::conductivity`) with Fbar_ij the same averaged dW/dr.
+    /// With `GRAD_H` the pressure terms take grad W(r_ij, h_i) and
+    /// grad W(r_ij, h_j) apart (the 1/rho^2 fields then hold 1/(Omega rho^2)),
+    /// and du/dt's pressure part grad W(r_ij, h_i); the viscosity keeps gW_ij.
     /// The self pair (r_ij = 0, v_ij = 0) gives exact zeros.
     #[inline(always)]
-    fn evaluate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool>(
+    fn evaluate<K: Kernel, S: Scheme, V: Viscosity, E: EquationOfState, const CONDUCT: bool, const GRAD_H: bool>(
         &mut self,
         centre: &PairParticle,
         model: &PairModel<K, S, V>,
@@ -239,7 +268,8 @@ impl NeighbourBlock {
             let r2 = dx * dx + dy * dy;
             let r = r2.sqrt();
             let inv_r = if r2 > 0.0 { 1.0 / r } else { 0.0 };
-            let dwdr = 0.5 * (model.kernel.dw_dr_inv(r, centre.inv_h) + model.kernel.dw_dr_inv(r, self.inv_h[k]));
+            let (dw_i, dw_j) = (model.kernel.dw_dr_inv(r, centre.inv_h), model.kernel.dw_dr_inv(r, self.inv_h[k]));
+            let dwdr = 0.5 * (dw_i + dw_j);
             let (gx, gy) = (dx * (dwdr * inv_r), dy * (dwdr * inv_r));
             let rho_ij = 0.5 * (centre.density + self.density[k]);
             let r_dot_v = self.dvx[k] * dx + self.dvy[k] * dy;
@@ -253,13 +283,28 @@ impl NeighbourBlock {
             if V::SWITCHED {
                 pi_ij *= 0.5 * (centre.switch + self.switch[k]);
             }
-            let term = model.scheme.pressure_term(centre.pressure, centre.inv_rho2, self.pressure[k], self.inv_rho2[k])
-                + pi_ij;
-            let weight = self.mass[k] * term;
-            self.ax[k] = -(gx * weight);
-            self.ay[k] = -(gy * weight);
+            let v_dot_g = self.dvx[k] * gx + self.dvy[k] * gy;
+            if GRAD_H {
+                let (term_i, term_j) =
+                    model.scheme.pressure_terms(centre.pressure, centre.inv_rho2, self.pressure[k], self.inv_rho2[k]);
+                let radial = (term_i * dw_i + term_j * dw_j + pi_ij * dwdr) * inv_r;
+                let weight = self.mass[k] * radial;
+                self.ax[k] = -(dx * weight);
+                self.ay[k] = -(dy * weight);
+            } else {
+                let term =
+                    model.scheme.pressure_term(centre.pressure, centre.inv_rho2, self.pressure[k], self.inv_rho2[k])
+                        + pi_ij;
+                let weight = self.mass[k] * term;
+                self.ax[k] = -(gx * weight);
+                self.ay[k] = -(gy * weight);
+            }
             if E::EVOLVES_ENERGY {
-                self.du[k] = self.mass[k] * (energy_pressure + 0.5 * pi_ij) * (self.dvx[k] * gx + self.dvy[k] * gy);
+                self.du[k] = if GRAD_H {
+                    self.mass[k] * (energy_pressure * dw_i + 0.5 * pi_ij * dwdr) * (r_dot_v * inv_r)
+                } else {
+                    self.mass[k] * (energy_pressure + 0.5 * pi_ij) * v_dot_g
+                };
                 if CONDUCT {
                     let factor = conductivity.pair(
                         centre.internal_energy - self.internal_energy[k],
@@ -305,7 +350,7 @@ mod tests {
         }
     }
 
-    fn model(kernel: SceneKernel) -> Model {
+    fn model(kernel: SceneKernel, grad_h: bool) -> Model {
         PairModel {
             kernel,
             scheme: StandardSph,
@@ -314,6 +359,7 @@ mod tests {
                 switches: ViscositySwitches { balsara: true, time_dependent: None },
             },
             conductivity: Some(Conductivity { alpha: 1.0, signal: ConductionSignal::Pressure }),
+            grad_h,
         }
     }
 
@@ -327,11 +373,12 @@ mod tests {
             return;
         }
         for kernel in SceneKernel::ALL {
-            avx2_and_baseline_agree(kernel);
+            avx2_and_baseline_agree::<false>(kernel);
+            avx2_and_baseline_agree::<true>(kernel);
         }
     }
 
-    fn avx2_and_baseline_agree(kernel: SceneKernel) {
+    fn avx2_and_baseline_agree<const GRAD_H: bool>(kernel: SceneKernel) {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let particles: Vec<PairParticle> = (0..BLOCK).map(|_| random_particle(&mut rng)).collect();
         let neighbours: Vec<u32> = (0..BLOCK as u32).collect();
@@ -340,9 +387,9 @@ mod tests {
         let (mut baseline, mut avx2) = (NeighbourBlock::default(), NeighbourBlock::default());
         baseline.gather::<true>(&centre, &neighbours, &particles, &domain);
         avx2.gather::<true>(&centre, &neighbours, &particles, &domain);
-        baseline.evaluate::<_, _, _, IdealGas, true>(&centre, &model(kernel));
+        baseline.evaluate::<_, _, _, IdealGas, true, GRAD_H>(&centre, &model(kernel, GRAD_H));
         // SAFETY: the caller checked AVX2 support.
-        unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas, true>(&centre, &model(kernel)) };
+        unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas, true, GRAD_H>(&centre, &model(kernel, GRAD_H)) };
         for k in 0..BLOCK {
             for (a, b) in
                 [(baseline.ax, avx2.ax), (baseline.ay, avx2.ay), (baseline.du, avx2.du), (baseline.mu, avx2.mu)]
@@ -359,16 +406,12 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let centre = random_particle(&mut rng);
         let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
-        let mut block = NeighbourBlock::default();
-        let mut sums = PairSums::default();
-        block.accumulate::<_, _, _, IdealGas>(
-            &centre,
-            &[0],
-            &[centre],
-            &domain,
-            &model(SceneKernel::WendlandC4),
-            &mut sums,
-        );
-        assert_eq!((sums.acceleration, sums.energy_rate, sums.max_mu), (Vector2::zeros(), 0.0, 0.0));
+        for grad_h in [false, true] {
+            let mut block = NeighbourBlock::default();
+            let mut sums = PairSums::default();
+            let model = model(SceneKernel::WendlandC4, grad_h);
+            block.accumulate::<_, _, _, IdealGas>(&centre, &[0], &[centre], &domain, &model, &mut sums);
+            assert_eq!((sums.acceleration, sums.energy_rate, sums.max_mu), (Vector2::zeros(), 0.0, 0.0));
+        }
     }
 }

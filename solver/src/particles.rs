@@ -28,6 +28,8 @@ pub struct Particles {
     pub neighbour_count: Vec<u32>,
     /// max_j |mu_ij| of the Monaghan viscosity, for the signal-speed time step.
     pub max_mu: Vec<f64>,
+    /// The grad-h factor Omega_i (`crate::smoothing::density`); 1 under the count rule.
+    pub omega: Vec<f64>,
 }
 
 impl Particles {
@@ -59,6 +61,7 @@ impl Particles {
             internal_energy_rate: vec![0.0; n],
             neighbour_count: vec![0; n],
             max_mu: vec![0.0; n],
+            omega: vec![1.0; n],
         }
     }
 
@@ -86,6 +89,7 @@ impl Particles {
         permute_field(&mut self.internal_energy_rate, order, &mut scratch.floats);
         permute_field(&mut self.neighbour_count, order, &mut scratch.u32s);
         permute_field(&mut self.max_mu, order, &mut scratch.floats);
+        permute_field(&mut self.omega, order, &mut scratch.floats);
     }
 }
 

@@ -16,7 +16,7 @@ use crate::integrate::{IndividualSteps, TimeStepping};
 use crate::kernel::SceneKernel;
 use crate::potential::SpiralGalaxy;
 use crate::scheme::{Conductivity, TimeDependentViscosity};
-use crate::smoothing::NeighbourCountRule;
+use crate::smoothing::SmoothingRule;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -45,7 +45,7 @@ pub struct Scene {
     #[serde(default)]
     pub potential: PotentialChoice,
     #[serde(default)]
-    pub smoothing: NeighbourCountRule,
+    pub smoothing: SmoothingRule,
     pub time: Time,
     #[serde(default)]
     pub output: Output,

@@ -11,7 +11,7 @@ use feather::kernel::{Kernel, SceneKernel};
 use feather::particles::Particles;
 use feather::potential::NoPotential;
 use feather::scheme::{ConductionSignal, Conductivity, MonaghanViscosity, RelativePressureSph, Scheme, StandardSph};
-use feather::smoothing::NeighbourCountRule;
+use feather::smoothing::{SmoothingKind, SmoothingRule};
 use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -56,25 +56,36 @@ fn random_particles(seed: u64) -> Particles {
 /// round-off ~1e-15 each.
 #[test]
 fn standard_sph_conserves_momentum_angular_momentum_and_energy() {
+    let (count, density) =
+        (SmoothingRule::default(), SmoothingRule { rule: SmoothingKind::Density, ..SmoothingRule::default() });
     for kernel in SceneKernel::ALL {
-        conserves(kernel, None);
+        conserves(kernel, None, count);
+        conserves(kernel, None, density);
     }
     for signal in [ConductionSignal::Pressure, ConductionSignal::Velocity] {
-        conserves(SceneKernel::CubicSpline, Some(Conductivity { alpha: 1.0, signal }));
+        conserves(SceneKernel::CubicSpline, Some(Conductivity { alpha: 1.0, signal }), count);
+        conserves(SceneKernel::CubicSpline, Some(Conductivity { alpha: 1.0, signal }), density);
     }
 }
 
-fn conserves(kernel: SceneKernel, conductivity: Option<Conductivity>) {
+/// The conservation checks with `smoothing`: with h from the density the
+/// grad-h pair terms stay antisymmetric whatever Omega_i is (here far from 1
+/// in a random cloud), and du/dt pairs with them exactly.
+fn conserves(kernel: SceneKernel, conductivity: Option<Conductivity>, smoothing: SmoothingRule) {
     let domain = Domain::open_box([-5.0, -5.0], [5.0, 5.0]);
     let sim = Simulation::new(
         random_particles(7),
         domain,
         ForceModel { conductivity, ..with_kernel(kernel, StandardSph, IdealGas { gamma: 5.0 / 3.0 }) },
-        NeighbourCountRule::default(),
+        smoothing,
         TimeStepping::default(),
         0.0,
     )
     .unwrap();
+    if smoothing.from_density() {
+        let spread = sim.particles.omega.iter().map(|o| (o - 1.0).abs()).fold(0.0, f64::max);
+        assert!(spread > 0.05, "{}: Omega within {spread} of 1", kernel.name());
+    }
     let p = &sim.particles;
     let (mut force, mut torque, mut power, mut scale, mut torque_scale, mut power_scale) =
         (Vector2::zeros(), 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -87,7 +98,7 @@ fn conserves(kernel: SceneKernel, conductivity: Option<Conductivity>) {
         torque_scale += p.position[i].norm() * f.norm();
         power_scale += p.velocity[i].norm() * f.norm() + (p.mass[i] * p.internal_energy_rate[i]).abs();
     }
-    let name = format!("{} {conductivity:?}", kernel.name());
+    let name = format!("{} {conductivity:?} {:?}", kernel.name(), smoothing.rule);
     assert!(scale > 0.0);
     assert!(force.norm() < 1e-12 * scale, "{name}: net force {force} vs {scale}");
     assert!(torque.abs() < 1e-12 * torque_scale, "{name}: net torque {torque} vs {torque_scale}");
@@ -116,7 +127,7 @@ fn conductivity_moves_heat_from_hot_to_cold_and_conserves_energy() {
             conductivity,
             ..with_kernel(SceneKernel::CubicSpline, StandardSph, IdealGas { gamma: 5.0 / 3.0 })
         },
-        NeighbourCountRule::default(),
+        SmoothingRule::default(),
         TimeStepping::default(),
         0.0,
     )
@@ -153,7 +164,7 @@ fn rpsph_gives_zero_force_on_uniform_lattice() {
             particles,
             Domain::periodic_box([0.0, 0.0], [1.0, 1.0]),
             with_kernel(kernel, RelativePressureSph, Isothermal { sound_speed: cs }),
-            NeighbourCountRule::default(),
+            SmoothingRule::default(),
             TimeStepping::default(),
             0.0,
         )
@@ -181,7 +192,7 @@ fn lattice_density_matches_analytic() {
             lattice.build([0.0, 0.0], [1.0, 1.0], 32.0),
             Domain::periodic_box([0.0, 0.0], [1.0, 1.0]),
             model(StandardSph, Isothermal { sound_speed: 1.0 }),
-            NeighbourCountRule::default(),
+            SmoothingRule::default(),
             TimeStepping::default(),
             0.0,
         )
@@ -210,7 +221,7 @@ fn linear_pressure_gradient_gives_analytic_acceleration() {
             particles,
             Domain::open_box([-2.0, -2.0], [2.0, 2.0]),
             model(scheme, IdealGas { gamma }),
-            NeighbourCountRule::default(),
+            SmoothingRule::default(),
             TimeStepping::default(),
             0.0,
         )
@@ -230,5 +241,44 @@ fn linear_pressure_gradient_gives_analytic_acceleration() {
             }
         }
         assert!(checked > 500, "{name}: only {checked} interior particles");
+    }
+}
+
+/// With h from the density, every particle of a random cloud ends the set-up
+/// with h^2 rho = m eta^2 (to the solver's tolerance), and its Omega is
+/// 1 + (h / (2 rho)) d rho / dh with the derivative a central difference of
+/// the density summed over all particles (the cloud is open, so no images).
+#[test]
+fn density_smoothing_satisfies_its_relation_and_omega_matches_finite_differences() {
+    let rule = SmoothingRule { rule: SmoothingKind::Density, ..SmoothingRule::default() };
+    for kernel in [SceneKernel::CubicSpline, SceneKernel::WendlandC4] {
+        let sim = Simulation::new(
+            random_particles(11),
+            Domain::open_box([-5.0, -5.0], [5.0, 5.0]),
+            with_kernel(kernel, StandardSph, IdealGas { gamma: 5.0 / 3.0 }),
+            rule,
+            TimeStepping::default(),
+            0.0,
+        )
+        .unwrap();
+        let p = &sim.particles;
+        let eta = rule.eta(2.0);
+        let rho_at = |i: usize, h: f64| -> f64 {
+            (0..p.len()).map(|j| p.mass[j] * kernel.w(p.position[i].metric_distance(&p.position[j]), h)).sum()
+        };
+        for i in (0..p.len()).step_by(37) {
+            let (h, rho) = (p.h[i], p.density[i]);
+            let relation = h * h * rho / (p.mass[i] * eta * eta);
+            assert!((relation - 1.0).abs() < 1e-6, "{}: particle {i}: h^2 rho / (m eta^2) = {relation}", kernel.name());
+            let step = 1e-6 * h;
+            let derivative = (rho_at(i, h + step) - rho_at(i, h - step)) / (2.0 * step);
+            let omega = 1.0 + h * derivative / (2.0 * rho);
+            assert!(
+                (p.omega[i] - omega).abs() < 1e-6,
+                "{}: particle {i}: Omega {} vs {omega}",
+                kernel.name(),
+                p.omega[i]
+            );
+        }
     }
 }

@@ -10,6 +10,7 @@ use feather::kernel::SceneKernel;
 use feather::run::{run_scene, RunOptions, RunSummary};
 use feather::scene::{MonaghanParameters, Scene, ViscosityChoice};
 use feather::scheme::TimeDependentViscosity;
+use feather::smoothing::SmoothingKind;
 use std::path::Path;
 use support::{run_with_threads, same_files};
 
@@ -162,6 +163,29 @@ fn a_resumed_run_with_individual_steps_and_the_shear_switch_matches_the_uninterr
 #[test]
 fn a_resumed_run_with_individual_steps_and_a_time_dependent_viscosity_matches_the_uninterrupted_one() {
     resumed_run_matches_the_uninterrupted_one(switched_sedov());
+}
+
+/// The same with the smoothing length from the density, whose Omega of each
+/// inactive particle comes from its last step.
+#[test]
+fn a_resumed_run_with_individual_steps_and_density_smoothing_matches_the_uninterrupted_one() {
+    let mut scene = sedov("steps = \"individual\"");
+    scene.smoothing.rule = SmoothingKind::Density;
+    resumed_run_matches_the_uninterrupted_one(scene);
+}
+
+/// Individual steps with h from the density are the same for 1 and 2 threads.
+#[test]
+fn individual_steps_with_density_smoothing_are_bit_identical_for_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scene = sedov("steps = \"individual\"");
+    scene.smoothing.rule = SmoothingKind::Density;
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    let a = run_with_threads(&scene, 1, &one).unwrap();
+    let b = run_with_threads(&scene, 2, &two).unwrap();
+    assert_eq!((a.steps, a.particle_updates), (b.steps, b.particle_updates));
+    assert!(a.updates_by_bin.len() > 1, "bins {:?}", a.updates_by_bin);
+    same_files(&one, &two, &["snapshot_0001.npz", "snapshot_0002.npz", "conserved.csv", "checkpoint.npz"]);
 }
 
 /// The Sedov scene with individual steps, the Balsara switch and a

@@ -8,6 +8,7 @@ use feather::kernel::SceneKernel;
 use feather::run::{run_scene, RunFailure, RunOptions};
 use feather::scene::{MonaghanParameters, Scene, ViscosityChoice};
 use feather::scheme::TimeDependentViscosity;
+use feather::smoothing::SmoothingKind;
 use std::path::Path;
 use support::{run_with_threads, same_files};
 
@@ -41,28 +42,43 @@ end = 0.2
 
 const PERIODIC: &str = "min = [0.0, 0.0]\nmax = [1.0, 1.0]\nperiodic = [true, true]";
 
+/// An ingredient on top of a formulation and kernel.
+#[derive(Clone, Copy, Debug)]
+enum Ingredient {
+    None,
+    /// A time-dependent viscosity coefficient with the Balsara switch.
+    ViscositySwitch,
+    /// The smoothing length from the density, with the grad-h terms.
+    DensityH,
+}
+
 /// The formulations with the thesis's kernel, one with a Wendland kernel, and
-/// one with a time-dependent viscosity coefficient (`true`).
-const SCHEMES: [(&str, SceneKernel, bool); 4] = [
-    ("sph", SceneKernel::CubicSpline, false),
-    ("rpsph", SceneKernel::CubicSpline, false),
-    ("sph", SceneKernel::WendlandC4, false),
-    ("sph", SceneKernel::CubicSpline, true),
+/// standard SPH with each ingredient that carries state between steps.
+const SCHEMES: [(&str, SceneKernel, Ingredient); 6] = [
+    ("sph", SceneKernel::CubicSpline, Ingredient::None),
+    ("rpsph", SceneKernel::CubicSpline, Ingredient::None),
+    ("sph", SceneKernel::WendlandC4, Ingredient::None),
+    ("sph", SceneKernel::CubicSpline, Ingredient::ViscositySwitch),
+    ("sph", SceneKernel::CubicSpline, Ingredient::DensityH),
+    ("rpsph", SceneKernel::WendlandC4, Ingredient::DensityH),
 ];
 
-/// The test scene with `scheme`, `kernel` and, if `switched`, a time-dependent
-/// viscosity with the Balsara switch; the label names its folders.
-fn scheme_scene(scheme: &str, kernel: SceneKernel, switched: bool) -> (Scene, String) {
+/// The test scene with `scheme`, `kernel` and `ingredient`; the label names its folders.
+fn scheme_scene(scheme: &str, kernel: SceneKernel, ingredient: Ingredient) -> (Scene, String) {
     let mut scene = scene(scheme, "", PERIODIC, "[0.3, -0.1]");
     scene.hydro.kernel = kernel;
-    if switched {
-        scene.viscosity = ViscosityChoice::Monaghan(MonaghanParameters {
-            balsara: true,
-            time_dependent: Some(TimeDependentViscosity::default()),
-            ..MonaghanParameters::default()
-        });
+    match ingredient {
+        Ingredient::None => {}
+        Ingredient::ViscositySwitch => {
+            scene.viscosity = ViscosityChoice::Monaghan(MonaghanParameters {
+                balsara: true,
+                time_dependent: Some(TimeDependentViscosity::default()),
+                ..MonaghanParameters::default()
+            })
+        }
+        Ingredient::DensityH => scene.smoothing.rule = SmoothingKind::Density,
     }
-    (scene, format!("{scheme}-{}{}", kernel.name(), if switched { "-switched" } else { "" }))
+    (scene, format!("{scheme}-{}-{ingredient:?}", kernel.name()))
 }
 
 /// Every snapshot is identical byte for byte with 1 and 2 threads (gather loops,
@@ -70,8 +86,8 @@ fn scheme_scene(scheme: &str, kernel: SceneKernel, switched: bool) -> (Scene, St
 #[test]
 fn runs_are_bit_identical_for_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
-    for (scheme, kernel, switched) in SCHEMES {
-        let (scene, scheme) = scheme_scene(scheme, kernel, switched);
+    for (scheme, kernel, ingredient) in SCHEMES {
+        let (scene, scheme) = scheme_scene(scheme, kernel, ingredient);
         let one = dir.path().join(format!("{scheme}-1"));
         let two = dir.path().join(format!("{scheme}-2"));
         let a = run_with_threads(&scene, 1, &one).unwrap();
@@ -91,8 +107,8 @@ fn run_to(scene: &Scene, out: &Path, resume: bool) -> Result<feather::run::RunSu
 #[test]
 fn a_resumed_run_matches_the_uninterrupted_one_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
-    for (scheme, kernel, switched) in SCHEMES {
-        let (full, scheme) = scheme_scene(scheme, kernel, switched);
+    for (scheme, kernel, ingredient) in SCHEMES {
+        let (full, scheme) = scheme_scene(scheme, kernel, ingredient);
         let mut first_half = full.clone();
         first_half.time.end = full.time.end / 2.0;
         let (whole, pieces) = (dir.path().join(format!("{scheme}-whole")), dir.path().join(format!("{scheme}-pieces")));

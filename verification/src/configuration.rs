@@ -2,13 +2,13 @@
 //! section 8 chosen on top of it, as `feather verify --schemes` and the reports
 //! name them: the formulation first, then the ingredients joined by `+`
 //! (`sph`, `rpsph`, `sph+wendland_c4`, `sph+wendland_c4+n48`,
-//! `sph+conductivity`, `sph+viscosity_switch`).
+//! `sph+conductivity`, `sph+viscosity_switch`, `sph+density_h`).
 
 use crate::problem::ProblemError;
 use feather::kernel::SceneKernel;
 use feather::scene::{EosChoice, Scene, SchemeChoice, ViscosityChoice};
 use feather::scheme::{ConductionSignal, Conductivity, TimeDependentViscosity};
-use feather::smoothing::NeighbourCountRule;
+use feather::smoothing::{SmoothingKind, SmoothingRule};
 use std::fmt;
 
 /// A formulation and the ingredients added to it.
@@ -25,12 +25,22 @@ pub struct SchemeConfig {
     /// default parameters, on top of the problem's Monaghan viscosity (whose
     /// alpha and beta become the maxima).
     pub viscosity_switch: bool,
+    /// The smoothing length from the density with the grad-h terms
+    /// (`density_h`), aiming at the same neighbour number N_av.
+    pub density_h: bool,
 }
 
 impl SchemeConfig {
     /// The formulation alone, with the thesis's kernel and the problem's neighbour number.
     pub const fn plain(scheme: SchemeChoice) -> Self {
-        Self { scheme, kernel: SceneKernel::CubicSpline, neighbours: None, conductivity: None, viscosity_switch: false }
+        Self {
+            scheme,
+            kernel: SceneKernel::CubicSpline,
+            neighbours: None,
+            conductivity: None,
+            viscosity_switch: false,
+            density_h: false,
+        }
     }
 
     /// Parses a name such as `sph+wendland_c4+n48`; the error says what is wrong in one line.
@@ -49,7 +59,12 @@ impl SchemeConfig {
                 "conductivity_velocity" => Some(ConductionSignal::Velocity),
                 _ => None,
             };
-            if part == "viscosity_switch" {
+            if part == "density_h" {
+                if config.density_h {
+                    return Err(format!("`{name}`: more than one density_h"));
+                }
+                config.density_h = true;
+            } else if part == "viscosity_switch" {
                 if config.viscosity_switch {
                     return Err(format!("`{name}`: more than one viscosity_switch"));
                 }
@@ -76,7 +91,7 @@ impl SchemeConfig {
                 let kernels: Vec<&str> = SceneKernel::ALL.iter().map(|k| k.name()).collect();
                 return Err(format!(
                     "`{name}`: unknown ingredient `{part}`, expected a kernel ({}), a neighbour number such as n48, \
-                     conductivity, conductivity_velocity or viscosity_switch",
+                     conductivity, conductivity_velocity, viscosity_switch or density_h",
                     kernels.join(", ")
                 ));
             }
@@ -120,19 +135,23 @@ impl SchemeConfig {
         if let Some(n) = self.neighbours {
             scene.smoothing = scaled_count_rule(n);
         }
+        if self.density_h {
+            scene.smoothing.rule = SmoothingKind::Density;
+        }
         Scene::from_toml_str(&scene.to_toml(), &scene.name)
             .map_err(|e| ProblemError(format!("{}: scheme `{self}`: {e}", scene.name)))
     }
 }
 
 /// WK04's count rule with N_av = `n` and the window of N_av = 32 (22 to 42) in proportion.
-fn scaled_count_rule(n: u32) -> NeighbourCountRule {
-    let default = NeighbourCountRule::default();
+fn scaled_count_rule(n: u32) -> SmoothingRule {
+    let default = SmoothingRule::default();
     let scale = f64::from(n) / default.n_av;
-    NeighbourCountRule {
+    SmoothingRule {
         n_av: f64::from(n),
         n_min: (f64::from(default.n_min) * scale).round() as u32,
         n_max: (f64::from(default.n_max) * scale).round() as u32,
+        ..default
     }
 }
 
@@ -156,6 +175,9 @@ impl fmt::Display for SchemeConfig {
         if self.viscosity_switch {
             f.write_str("+viscosity_switch")?;
         }
+        if self.density_h {
+            f.write_str("+density_h")?;
+        }
         Ok(())
     }
 }
@@ -176,6 +198,8 @@ mod tests {
             "sph+wendland_c4+n48+conductivity_velocity",
             "sph+viscosity_switch",
             "rpsph+wendland_c4+n56+conductivity+viscosity_switch",
+            "sph+density_h",
+            "sph+wendland_c6+n72+viscosity_switch+density_h",
         ] {
             assert_eq!(SchemeConfig::parse(name).unwrap().name(), name);
         }
@@ -206,6 +230,6 @@ mod tests {
     fn neighbour_number_scales_the_window() {
         let rule = scaled_count_rule(64);
         assert_eq!((rule.n_av, rule.n_min, rule.n_max), (64.0, 44, 84));
-        assert_eq!(scaled_count_rule(32), NeighbourCountRule::default());
+        assert_eq!(scaled_count_rule(32), SmoothingRule::default());
     }
 }

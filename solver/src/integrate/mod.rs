@@ -26,7 +26,7 @@ use crate::particles::{Particles, PermuteScratch};
 use crate::potential::ExternalPotential;
 use crate::scheme::viscosity_factor::{compute_viscosity_factors, ViscosityFactors};
 use crate::scheme::{Scheme, Viscosity};
-use crate::smoothing::NeighbourCountRule;
+use crate::smoothing::SmoothingRule;
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -82,6 +82,8 @@ pub enum RunError {
     LostFromDomain { id: u64, x: f64, y: f64, time: f64 },
     #[error("particle {id}: neighbour count {count} could not be brought within [{min}, {max}] at t = {time}")]
     NeighbourCountStuck { id: u64, count: u32, min: u32, max: u32, time: f64 },
+    #[error("particle {id}: the smoothing length from the density did not converge (last h {h}) at t = {time}")]
+    DensitySmoothingStuck { id: u64, h: f64, time: f64 },
     #[error(
         "particle {id}: smoothing length {h} needs a kernel support wider than half the periodic box at t = {time}"
     )]
@@ -102,7 +104,7 @@ pub struct Simulation<K, S, V, E, P> {
     pub particles: Particles,
     pub domain: Domain,
     pub model: ForceModel<K, S, V, E, P>,
-    pub smoothing: NeighbourCountRule,
+    pub smoothing: SmoothingRule,
     pub stepping: TimeStepping,
     pub time: f64,
     /// Steps taken: global steps, or substeps of individual steps.
@@ -143,13 +145,13 @@ where
         particles: Particles,
         domain: Domain,
         model: ForceModel<K, S, V, E, P>,
-        smoothing: NeighbourCountRule,
+        smoothing: SmoothingRule,
         stepping: TimeStepping,
         time: f64,
     ) -> Result<Self, RunError> {
         let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, true)?;
         sim.update_neighbours()?;
-        compute_density(&mut sim.particles, &sim.lists, sim.model.kernel, Active::All);
+        compute_density(&mut sim.particles, &sim.lists, sim.model.kernel, sim.smoothing.from_density(), Active::All);
         sim.apply_internal_energy(Active::All);
         sim.predicted_velocity.clone_from(&sim.particles.velocity);
         sim.predicted_energy.clone_from(&sim.particles.internal_energy);
@@ -169,7 +171,7 @@ where
         checkpoint: Checkpoint,
         domain: Domain,
         model: ForceModel<K, S, V, E, P>,
-        smoothing: NeighbourCountRule,
+        smoothing: SmoothingRule,
         stepping: TimeStepping,
         hydro: bool,
     ) -> Result<Self, RunError> {
@@ -210,7 +212,7 @@ where
         time: f64,
     ) -> Result<Self, RunError> {
         assert!(stepping.dt_max.is_some(), "test particles need the fixed step stepping.dt_max");
-        let mut sim = Self::unstarted(particles, domain, model, NeighbourCountRule::default(), stepping, time, false)?;
+        let mut sim = Self::unstarted(particles, domain, model, SmoothingRule::default(), stepping, time, false)?;
         sim.external_forces();
         sim.check_finite(Active::All)?;
         Ok(sim)
@@ -221,7 +223,7 @@ where
         particles: Particles,
         domain: Domain,
         model: ForceModel<K, S, V, E, P>,
-        smoothing: NeighbourCountRule,
+        smoothing: SmoothingRule,
         stepping: TimeStepping,
         time: f64,
         hydro: bool,
@@ -388,6 +390,8 @@ where
         let mut active_indices = self.timeline.as_ref().map(block::Timeline::active);
         let p = &mut self.particles;
         match &active_indices {
+            // h from the density starts its solve from the last h.
+            _ if rule.from_density() => {}
             Some(active) => {
                 let adapted: Vec<f64> = active.par_iter().map(|&i| rule.adapt(p.h[i], p.neighbour_count[i])).collect();
                 for (&i, h) in active.iter().zip(adapted) {
@@ -409,7 +413,7 @@ where
             Some(indices) if indices.len() < n => Active::Only(indices),
             _ => Active::All,
         };
-        compute_density(&mut self.particles, &self.lists, self.model.kernel, active);
+        compute_density(&mut self.particles, &self.lists, self.model.kernel, self.smoothing.from_density(), active);
 
         let p = &self.particles;
         let timeline = &self.timeline;
@@ -462,6 +466,7 @@ where
             &self.lists,
             &self.domain,
             &self.model,
+            self.smoothing.from_density(),
             self.time,
             active,
         );
@@ -499,6 +504,26 @@ where
     fn update_neighbours(&mut self) -> Result<(), RunError> {
         let support = K::SUPPORT;
         self.sort_by_cell();
+        if self.smoothing.from_density() {
+            let timeline = &self.timeline;
+            let solved: Vec<usize> =
+                (0..self.particles.len()).filter(|&i| timeline.as_ref().is_none_or(|t| t.is_active(i))).collect();
+            let grid = &self.grid;
+            solve_density_h(
+                &mut self.particles,
+                self.smoothing,
+                self.model.kernel,
+                self.time,
+                &solved,
+                |x, r, p, found| {
+                    grid.for_each_within(x, r, p, |j, _, r2| found.push((j, r2)));
+                },
+            )?;
+            self.check_periodic_reach()?;
+            self.lists.build_own(&self.grid, &self.particles.position, &self.particles.h, support);
+            self.lists.build_extra(&self.particles.h, support);
+            return Ok(());
+        }
         self.lists.build_own(&self.grid, &self.particles.position, &self.particles.h, support);
         let rule = self.smoothing;
         let (lists, timeline) = (&self.lists, &self.timeline);
@@ -546,6 +571,24 @@ where
         let support = K::SUPPORT;
         let p = &self.particles;
         self.tree.refit(&p.position, &p.h, support, &self.domain);
+        if self.smoothing.from_density() {
+            let tree = &self.tree;
+            solve_density_h(
+                &mut self.particles,
+                self.smoothing,
+                self.model.kernel,
+                self.time,
+                active,
+                |x, r, _, found| {
+                    tree.for_each_within(x, r, |j, r2| found.push((j, r2)));
+                },
+            )?;
+            self.check_periodic_reach()?;
+            let p = &self.particles;
+            self.tree.refit(&p.position, &p.h, support, &self.domain);
+            self.lists.build_active(active, &self.tree, &p.position, &p.h, support);
+            return Ok(());
+        }
         let (rule, tree) = (self.smoothing, &self.tree);
         let outside: Vec<usize> = active
             .par_iter()
@@ -638,12 +681,47 @@ fn first_failing(n: usize, ok: impl Fn(usize) -> bool + Sync) -> Option<usize> {
     })
 }
 
+/// Smoothing lengths from the density for the `solved` particles, each solved
+/// from its last h with `gather(x, radius, positions, found)` appending
+/// (j, r_ij^2) of every particle within `radius` of x to `found`.
+fn solve_density_h<K: Kernel>(
+    particles: &mut Particles,
+    rule: SmoothingRule,
+    kernel: K,
+    time: f64,
+    solved: &[usize],
+    gather: impl Fn(&Vector2<f64>, f64, &[Vector2<f64>], &mut Vec<(usize, f64)>) + Sync,
+) -> Result<(), RunError> {
+    let p = &*particles;
+    let results: Vec<Result<f64, f64>> = solved
+        .par_iter()
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(found, neighbours), &i| {
+                rule.solve_density_h(kernel, p.mass[i], p.h[i], neighbours, |radius, out| {
+                    found.clear();
+                    gather(&p.position[i], radius, &p.position, found);
+                    out.clear();
+                    out.extend(found.iter().map(|&(j, r2)| (r2, p.mass[j])));
+                })
+            },
+        )
+        .collect();
+    for (&i, result) in solved.iter().zip(results) {
+        match result {
+            Ok(h) => particles.h[i] = h,
+            Err(h) => return Err(RunError::DensitySmoothingStuck { id: particles.id[i], h, time }),
+        }
+    }
+    Ok(())
+}
+
 /// New smoothing lengths for the `outside` particles that bring their neighbour
 /// counts, `count(x, radius, positions)` within the support `support h`, inside
 /// the rule's bounds.
 fn settle(
     particles: &mut Particles,
-    rule: NeighbourCountRule,
+    rule: SmoothingRule,
     support: f64,
     time: f64,
     outside: &[usize],

@@ -134,7 +134,8 @@ impl RunOutput {
             npz.add_f64("internal_energy_rate", &[n], &p.internal_energy_rate)?;
             let counts: Vec<u64> = p.neighbour_count.iter().map(|&c| u64::from(c)).collect();
             npz.add_u64("neighbour_count", &[n], &counts)?;
-            npz.add_f64("max_mu", &[n], &p.max_mu)
+            npz.add_f64("max_mu", &[n], &p.max_mu)?;
+            npz.add_f64("omega", &[n], &p.omega)
         })
     }
 
@@ -269,7 +270,7 @@ fn vectors(flat: &[f64]) -> Vec<nalgebra::Vector2<f64>> {
 const SNAPSHOT_ARRAYS: [&str; 9] = ["time", "step", "id", "position", "velocity", "mass", "h", "density", "pressure"];
 
 /// The arrays a checkpoint adds.
-const CHECKPOINT_ARRAYS: [&str; 11] = [
+const CHECKPOINT_ARRAYS: [&str; 12] = [
     "viscosity_factor",
     "viscosity_alpha",
     "previous_divergence",
@@ -281,6 +282,7 @@ const CHECKPOINT_ARRAYS: [&str; 11] = [
     "internal_energy_rate",
     "neighbour_count",
     "max_mu",
+    "omega",
 ];
 
 /// Fails unless every array in the archive is one of `known` or `extra`: an
@@ -319,6 +321,7 @@ pub fn read_checkpoint(path: &Path) -> std::io::Result<Checkpoint> {
         internal_energy_rate: per_particle(path, "internal_energy_rate", n, 1)?,
         neighbour_count: counts.iter().map(|&c| c as u32).collect(),
         max_mu: per_particle(path, "max_mu", n, 1)?,
+        omega: per_particle(path, "omega", n, 1)?,
     };
     Ok(Checkpoint {
         particles,

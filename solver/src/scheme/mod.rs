@@ -29,4 +29,8 @@ pub trait Scheme: Sync + Send + Copy + 'static {
     /// are conserved exactly.
     const CONSERVES_MOMENTUM: bool;
     fn pressure_term(&self, p_i: f64, inv_rho2_i: f64, p_j: f64, inv_rho2_j: f64) -> f64;
+    /// The grad-h form (SPEC.md section 8.2): the terms multiplying
+    /// `-m_j grad_i W(r_ij, h_i)` and `-m_j grad_i W(r_ij, h_j)`, from the
+    /// pressures and 1/(Omega rho^2).
+    fn pressure_terms(&self, p_i: f64, inv_rho2_i: f64, p_j: f64, inv_rho2_j: f64) -> (f64, f64);
 }

@@ -20,4 +20,11 @@ impl Scheme for RelativePressureSph {
     fn pressure_term(&self, p_i: f64, _inv_rho2_i: f64, p_j: f64, inv_rho2_j: f64) -> f64 {
         (p_j - p_i) * inv_rho2_j
     }
+
+    /// The grad-h form of Springel & Hernquist (2002, eq. 8), on which Abel
+    /// built rpSPH, with P_i subtracted from both pressures: the h_i term vanishes.
+    #[inline]
+    fn pressure_terms(&self, p_i: f64, _inv_rho2_i: f64, p_j: f64, inv_rho2_j: f64) -> (f64, f64) {
+        (0.0, (p_j - p_i) * inv_rho2_j)
+    }
 }

@@ -192,7 +192,7 @@ mod tests {
     use crate::kernel::CubicSpline2D;
     use crate::potential::NoPotential;
     use crate::scheme::{MonaghanViscosity, StandardSph};
-    use crate::smoothing::NeighbourCountRule;
+    use crate::smoothing::SmoothingRule;
 
     /// The factors of the particles within r < 0.5 of the centre of a lattice
     /// moving with `field`, after the first evaluation.
@@ -209,8 +209,7 @@ mod tests {
             potential: NoPotential,
             conductivity: None,
         };
-        let sim =
-            Simulation::new(p, domain, model, NeighbourCountRule::default(), TimeStepping::default(), 0.0).unwrap();
+        let sim = Simulation::new(p, domain, model, SmoothingRule::default(), TimeStepping::default(), 0.0).unwrap();
         let p = &sim.particles;
         (0..p.len()).filter(|&i| p.position[i].norm() < 0.5).map(|i| sim.viscosity_factors().factor[i]).collect()
     }

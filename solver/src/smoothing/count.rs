@@ -1,4 +1,4 @@
-//! Smoothing-length rule of Wada & Koda (2004), thesis eq. (2.5), SPEC.md section 3.
+//! The neighbour-count rule of Wada & Koda (2004), thesis eq. (2.5), SPEC.md section 3.
 //!
 //! After each step `h_i <- h_i * 0.5 * (1 + sqrt(N_av / N_i))`, with N_i the number
 //! of particles within 2 h_i (self included). When N_i falls outside
@@ -7,37 +7,18 @@
 //!
 //! Where the count jumps across the whole window (a strongly compressed sheet of
 //! particles, where growing h adds a full row of neighbours at once), the rule
-//! alone would oscillate. [`NeighbourCountRule::settle`] then brackets h between
+//! alone would oscillate. [`SmoothingRule::settle`] then brackets h between
 //! the largest h with too few and the smallest with too many neighbours and
 //! bisects; if no h in the bracket lands inside the window, it takes the smallest
 //! h with at least `n_min` neighbours (the bracket's upper end). This choice is
 //! ours: SPEC.md section 3 is silent on counts that cannot be reached.
 
-use serde::{Deserialize, Serialize};
+use super::SmoothingRule;
 
 /// Re-count iterations before a particle's neighbour count is declared stuck.
 pub const MAX_ITERATIONS: usize = 60;
 
-/// The neighbour-count rule and its bounds.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct NeighbourCountRule {
-    /// Target neighbour number N_av.
-    pub n_av: f64,
-    /// Smallest accepted N_i.
-    pub n_min: u32,
-    /// Largest accepted N_i.
-    pub n_max: u32,
-}
-
-impl Default for NeighbourCountRule {
-    /// WK04 and the thesis: N_av = 32, N_i within 22–42.
-    fn default() -> Self {
-        Self { n_av: 32.0, n_min: 22, n_max: 42 }
-    }
-}
-
-impl NeighbourCountRule {
+impl SmoothingRule {
     /// One application of the rule.
     #[inline]
     pub fn adapt(&self, h: f64, count: u32) -> f64 {
@@ -90,7 +71,7 @@ mod tests {
     /// reaches 23, 25, ... inside [22, 42].
     #[test]
     fn settles_into_window_on_a_line() {
-        let rule = NeighbourCountRule::default();
+        let rule = SmoothingRule::default();
         let line = |h: f64| 2 * (2.0 * h - 1e-12).floor() as u32 + 1;
         for start in [0.01, 1.0, 7.0, 100.0] {
             let h = rule.settle(start, line).unwrap();
@@ -102,7 +83,7 @@ mod tests {
     /// window, so the smallest h with at least n_min neighbours (~1) is taken.
     #[test]
     fn takes_smallest_sufficient_h_when_the_window_is_jumped() {
-        let rule = NeighbourCountRule::default();
+        let rule = SmoothingRule::default();
         let jump = |h: f64| if h < 1.0 { 10 } else { 60 };
         let h = rule.settle(0.3, jump).unwrap();
         assert!((1.0..1.0 + 1e-6).contains(&h), "h = {h}");
