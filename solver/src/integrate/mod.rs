@@ -18,7 +18,7 @@ use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel};
 use crate::io::output::Checkpoint;
-use crate::kernel::Kernel;
+use crate::kernel::{with_shape, Kernel};
 use crate::neighbour_tree::NeighbourTree;
 use crate::neighbours::{NeighbourGrid, NeighbourLists};
 use crate::pair_block::PairParticle;
@@ -698,12 +698,13 @@ fn solve_density_h<K: Kernel>(
         .map_init(
             || (Vec::new(), Vec::new()),
             |(found, neighbours), &i| {
-                rule.solve_density_h(kernel, p.mass[i], p.h[i], neighbours, |radius, out| {
+                let gather = |radius: f64, out: &mut Vec<(f64, f64)>| {
                     found.clear();
                     gather(&p.position[i], radius, &p.position, found);
                     out.clear();
                     out.extend(found.iter().map(|&(j, r2)| (r2, p.mass[j])));
-                })
+                };
+                with_shape!(kernel, |shape| rule.solve_density_h(shape, p.mass[i], p.h[i], neighbours, gather))
             },
         )
         .collect();

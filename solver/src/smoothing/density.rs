@@ -13,14 +13,18 @@
 //! for the count rule's N_av = 32.
 //!
 //! The root of `f(h) = h^2 rho(h) - m eta^2` is found by Newton–Raphson,
-//! `f'(h) = 2 h rho Omega`, inside a bracket that bisects when a Newton step
-//! leaves it: h^2 W(r, h) is a function of r/h that does not grow with r/h for
-//! these kernels, so f never decreases with h and the bracket holds the root.
+//! `f'(h) = 2 h rho Omega`, inside a bracket: h^2 W(r, h) is a function of r/h
+//! that does not grow with r/h for these kernels, so f never decreases with h
+//! and the bracket holds the root. A Newton step that leaves the bracket is
+//! replaced by the false-position point of its ends (the root often sits at
+//! the end, where a neighbour's r_ij reaches the support and f has a kink),
+//! or by bisection.
 
 use super::SmoothingRule;
 use crate::kernel::Kernel;
 
-/// Converged when a step changes h by at most this fraction.
+/// Converged when |f| is at most this fraction of m eta^2, or a step changes h
+/// by at most this fraction.
 pub const TOLERANCE: f64 = 1e-8;
 /// Newton or bisection steps before the solve is declared stuck.
 pub const MAX_ITERATIONS: usize = 100;
@@ -50,7 +54,8 @@ impl SmoothingRule {
         mut gather: impl FnMut(f64, &mut Vec<Neighbour>),
     ) -> Result<f64, f64> {
         let target = mass * self.eta(K::SUPPORT).powi(2);
-        let (mut below, mut above) = (0.0_f64, f64::INFINITY);
+        // The bracket's ends and f there.
+        let (mut below, mut above) = ((0.0_f64, -target), (f64::INFINITY, f64::INFINITY));
         let mut reach = 0.0;
         for _ in 0..MAX_ITERATIONS {
             if K::SUPPORT * h > reach {
@@ -59,19 +64,26 @@ impl SmoothingRule {
             }
             let (rho, drho_dh) = density_and_derivative(kernel, h, neighbours);
             let f = h * h * rho - target;
+            if f.abs() <= TOLERANCE * target {
+                return Ok(h);
+            }
             if f < 0.0 {
-                below = below.max(h);
+                below = (h, f);
             } else {
-                above = above.min(h);
+                above = (h, f);
             }
             let slope = 2.0 * h * rho + h * h * drho_dh;
+            let inside = |x: f64| x > below.0 && x < above.0;
             let newton = h - f / slope;
-            let next = if newton > below && newton < above {
+            let false_position = below.0 - below.1 * (above.0 - below.0) / (above.1 - below.1);
+            let next = if inside(newton) {
                 newton
-            } else if above.is_finite() {
-                0.5 * (below + above)
-            } else {
+            } else if !above.0.is_finite() {
                 2.0 * h
+            } else if inside(false_position) {
+                false_position
+            } else {
+                0.5 * (below.0 + above.0)
             };
             if (next - h).abs() <= TOLERANCE * h {
                 return Ok(next);
