@@ -11,6 +11,12 @@ use feather::scheme::{ConductionSignal, Conductivity, TimeDependentViscosity};
 use feather::smoothing::{SmoothingKind, SmoothingRule};
 use std::fmt;
 
+/// What `modern` stands for: the combination that met the most quick-suite
+/// thresholds among those measured (17 of 32 against standard SPH's 12:
+/// Kelvin–Helmholtz, Gresho and Sod's order met; `results/README.md`, "The
+/// modern configuration").
+pub const MODERN: &str = "sph+wendland_c4+n56+viscosity_switch+density_h";
+
 /// A formulation and the ingredients added to it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SchemeConfig {
@@ -43,8 +49,12 @@ impl SchemeConfig {
         }
     }
 
-    /// Parses a name such as `sph+wendland_c4+n48`; the error says what is wrong in one line.
+    /// Parses a name such as `sph+wendland_c4+n48`, or `modern` ([`MODERN`]);
+    /// the error says what is wrong in one line.
     pub fn parse(name: &str) -> Result<Self, String> {
+        if name == "modern" {
+            return Self::parse(MODERN);
+        }
         let mut parts = name.split('+');
         let scheme = match parts.next().unwrap_or_default() {
             "sph" => SchemeChoice::Sph,
@@ -203,6 +213,7 @@ mod tests {
         ] {
             assert_eq!(SchemeConfig::parse(name).unwrap().name(), name);
         }
+        assert_eq!(SchemeConfig::parse("modern").unwrap().name(), MODERN);
         let reordered = SchemeConfig::parse("sph+n48+wendland_c6").unwrap();
         assert_eq!(reordered.name(), "sph+wendland_c6+n48");
     }
