@@ -100,7 +100,8 @@ pub struct ForceModel<K, S, V, E, P> {
 /// evaluated at `viscosity_velocity` (the predicted velocity, SPEC.md section 5)
 /// and, for a switched viscosity, scaled by (f_i + f_j)/2 of
 /// `viscosity_factor` (not read otherwise); with conductivity, heat flows between
-/// the `internal_energy` values (the predicted ones the pressure was taken from).
+/// the `internal_energy` values (the predicted ones the pressure was taken from),
+/// which pressure–energy SPH also reads for its a_i.
 ///
 /// Pairs are r_ij < S max(h_i, h_j) with the kernel-averaged gradient
 /// `gW_ij = 0.5 [grad_i W(r_ij, h_i) + grad_i W(r_ij, h_j)]`. The energy equation is
@@ -160,7 +161,13 @@ pub fn compute_forces<K, S, V, E, P>(
         sound_speed: sound_speed[i],
         density: density[i],
         pressure: pressure[i],
-        inv_rho2: if grad_h { 1.0 / (omega[i] * density[i] * density[i]) } else { 1.0 / (density[i] * density[i]) },
+        inv_rho2: if S::SMOOTHED_PRESSURE {
+            model.eos.pressure(1.0, internal_energy[i]) / pressure[i]
+        } else if grad_h {
+            1.0 / (omega[i] * density[i] * density[i])
+        } else {
+            1.0 / (density[i] * density[i])
+        },
         switch: if V::SWITCHED { viscosity_factor[i] } else { 0.0 },
         internal_energy: if conducts { internal_energy[i] } else { 0.0 },
     };

@@ -261,7 +261,6 @@ impl NeighbourBlock {
         model: &PairModel<K, S, V>,
     ) {
         let n = self.len.min(BLOCK);
-        let energy_pressure = centre.pressure * centre.inv_rho2;
         let conductivity = model.conductivity.unwrap_or_default();
         for k in 0..n {
             let (dx, dy) = (self.dx[k], self.dy[k]);
@@ -300,6 +299,8 @@ impl NeighbourBlock {
                 self.ay[k] = -(gy * weight);
             }
             if E::EVOLVES_ENERGY {
+                let energy_pressure =
+                    model.scheme.energy_term(centre.pressure, centre.inv_rho2, self.pressure[k], self.inv_rho2[k]);
                 self.du[k] = if GRAD_H {
                     self.mass[k] * (energy_pressure * dw_i + 0.5 * pi_ij * dwdr) * (r_dot_v * inv_r)
                 } else {

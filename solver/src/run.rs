@@ -22,8 +22,8 @@ use crate::scene::{
     SchemeChoice, SideConditions, ViscosityChoice,
 };
 use crate::scheme::{
-    MonaghanViscosity, NoViscosity, RelativePressureSph, Scheme, StandardSph, SwitchedViscosity, Viscosity,
-    ViscositySwitches,
+    MonaghanViscosity, NoViscosity, PressureEnergySph, RelativePressureSph, Scheme, StandardSph, SwitchedViscosity,
+    Viscosity, ViscositySwitches,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Vector2;
@@ -267,6 +267,7 @@ pub fn run_scene_observed(
     rayon::scope(|_| match scene.hydro.scheme {
         SchemeChoice::Sph => with_scheme(scene, options, observer, kernel, StandardSph),
         SchemeChoice::Rpsph => with_scheme(scene, options, observer, kernel, RelativePressureSph),
+        SchemeChoice::Pesph => with_scheme(scene, options, observer, kernel, PressureEnergySph),
     })
 }
 

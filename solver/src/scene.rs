@@ -314,6 +314,8 @@ pub enum SchemeChoice {
     Sph,
     /// Relative-pressure SPH (Abel 2011).
     Rpsph,
+    /// Pressure–energy SPH (Saitoh & Makino 2013; Hopkins 2013).
+    Pesph,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -773,6 +775,13 @@ impl Scene {
             }
         }
         let s = &self.smoothing;
+        if self.hydro.scheme == SchemeChoice::Pesph && s.from_density() {
+            return Err(
+                "smoothing.rule: \"density\" is not available with hydro.scheme = \"pesph\" (its grad-h terms, \
+                        Hopkins 2013 eq. 18, are not implemented); use the count rule"
+                    .to_string(),
+            );
+        }
         positive("smoothing.n_av", s.n_av)?;
         if s.n_min < 2 || s.n_min > s.n_max {
             return Err(format!(

@@ -10,7 +10,9 @@ use feather::integrate::{Simulation, TimeStepping};
 use feather::kernel::{Kernel, SceneKernel};
 use feather::particles::Particles;
 use feather::potential::NoPotential;
-use feather::scheme::{ConductionSignal, Conductivity, MonaghanViscosity, RelativePressureSph, Scheme, StandardSph};
+use feather::scheme::{
+    ConductionSignal, Conductivity, MonaghanViscosity, PressureEnergySph, RelativePressureSph, Scheme, StandardSph,
+};
 use feather::smoothing::{SmoothingKind, SmoothingRule};
 use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
@@ -59,24 +61,27 @@ fn standard_sph_conserves_momentum_angular_momentum_and_energy() {
     let (count, density) =
         (SmoothingRule::default(), SmoothingRule { rule: SmoothingKind::Density, ..SmoothingRule::default() });
     for kernel in SceneKernel::ALL {
-        conserves(kernel, None, count);
-        conserves(kernel, None, density);
+        conserves(StandardSph, kernel, None, count);
+        conserves(StandardSph, kernel, None, density);
+        conserves(PressureEnergySph, kernel, None, count);
     }
     for signal in [ConductionSignal::Pressure, ConductionSignal::Velocity] {
-        conserves(SceneKernel::CubicSpline, Some(Conductivity { alpha: 1.0, signal }), count);
-        conserves(SceneKernel::CubicSpline, Some(Conductivity { alpha: 1.0, signal }), density);
+        let conductivity = Some(Conductivity { alpha: 1.0, signal });
+        conserves(StandardSph, SceneKernel::CubicSpline, conductivity, count);
+        conserves(StandardSph, SceneKernel::CubicSpline, conductivity, density);
+        conserves(PressureEnergySph, SceneKernel::CubicSpline, conductivity, count);
     }
 }
 
 /// The conservation checks with `smoothing`: with h from the density the
 /// grad-h pair terms stay antisymmetric whatever Omega_i is (here far from 1
 /// in a random cloud), and du/dt pairs with them exactly.
-fn conserves(kernel: SceneKernel, conductivity: Option<Conductivity>, smoothing: SmoothingRule) {
+fn conserves<S: Scheme>(scheme: S, kernel: SceneKernel, conductivity: Option<Conductivity>, smoothing: SmoothingRule) {
     let domain = Domain::open_box([-5.0, -5.0], [5.0, 5.0]);
     let sim = Simulation::new(
         random_particles(7),
         domain,
-        ForceModel { conductivity, ..with_kernel(kernel, StandardSph, IdealGas { gamma: 5.0 / 3.0 }) },
+        ForceModel { conductivity, ..with_kernel(kernel, scheme, IdealGas { gamma: 5.0 / 3.0 }) },
         smoothing,
         TimeStepping::default(),
         0.0,
@@ -98,7 +103,7 @@ fn conserves(kernel: SceneKernel, conductivity: Option<Conductivity>, smoothing:
         torque_scale += p.position[i].norm() * f.norm();
         power_scale += p.velocity[i].norm() * f.norm() + (p.mass[i] * p.internal_energy_rate[i]).abs();
     }
-    let name = format!("{} {conductivity:?} {:?}", kernel.name(), smoothing.rule);
+    let name = format!("{} {} {conductivity:?} {:?}", S::NAME, kernel.name(), smoothing.rule);
     assert!(scale > 0.0);
     assert!(force.norm() < 1e-12 * scale, "{name}: net force {force} vs {scale}");
     assert!(torque.abs() < 1e-12 * torque_scale, "{name}: net torque {torque} vs {torque_scale}");
@@ -281,4 +286,38 @@ fn density_smoothing_satisfies_its_relation_and_omega_matches_finite_differences
             );
         }
     }
+}
+
+/// A contact in pressure equilibrium on a square lattice at rest: a band of
+/// particles twice as heavy and half as hot (rho u uniform). Pressure–energy
+/// SPH smooths m u, which is uniform, so its pressure force vanishes to
+/// round-off; standard SPH's smoothed density jumps across the contact and
+/// pushes there (the "pressure blip"). Bound: 1e-10 of standard SPH's largest
+/// acceleration, far above round-off (~1e-15) and far below the blip.
+#[test]
+fn pressure_energy_sph_feels_no_force_at_a_contact_in_pressure_equilibrium() {
+    let peak = |pressure_energy: bool| {
+        let lattice = Lattice { kind: LatticeKind::Square, nx: 32, density: 1.0, jitter: 0.0, seed: 0 };
+        let mut p = lattice.build([0.0, 0.0], [1.0, 1.0], 32.0);
+        for i in 0..p.len() {
+            let heavy = (0.25..0.75).contains(&p.position[i].x);
+            p.mass[i] *= if heavy { 2.0 } else { 1.0 };
+            p.internal_energy[i] = if heavy { 0.75 } else { 1.5 };
+        }
+        let domain = Domain::periodic_box([0.0, 0.0], [1.0, 1.0]);
+        let eos = IdealGas { gamma: 5.0 / 3.0 };
+        let accelerations = if pressure_energy {
+            let model = with_kernel(SceneKernel::CubicSpline, PressureEnergySph, eos);
+            let sim = Simulation::new(p, domain, model, SmoothingRule::default(), TimeStepping::default(), 0.0);
+            sim.unwrap().particles.acceleration
+        } else {
+            let model = with_kernel(SceneKernel::CubicSpline, StandardSph, eos);
+            let sim = Simulation::new(p, domain, model, SmoothingRule::default(), TimeStepping::default(), 0.0);
+            sim.unwrap().particles.acceleration
+        };
+        accelerations.iter().map(|a| a.norm()).fold(0.0, f64::max)
+    };
+    let (sph, pesph) = (peak(false), peak(true));
+    assert!(sph > 1e-3, "standard SPH's blip {sph}");
+    assert!(pesph < 1e-10 * sph, "pressure-energy SPH {pesph} against standard SPH {sph}");
 }

@@ -8,7 +8,7 @@ mod support;
 use feather::io::output::read_checkpoint;
 use feather::kernel::SceneKernel;
 use feather::run::{run_scene, RunOptions, RunSummary};
-use feather::scene::{MonaghanParameters, Scene, ViscosityChoice};
+use feather::scene::{MonaghanParameters, Scene, SchemeChoice, ViscosityChoice};
 use feather::scheme::TimeDependentViscosity;
 use feather::smoothing::SmoothingKind;
 use std::path::Path;
@@ -171,6 +171,15 @@ fn a_resumed_run_with_individual_steps_and_a_time_dependent_viscosity_matches_th
 fn a_resumed_run_with_individual_steps_and_density_smoothing_matches_the_uninterrupted_one() {
     let mut scene = sedov("steps = \"individual\"");
     scene.smoothing.rule = SmoothingKind::Density;
+    resumed_run_matches_the_uninterrupted_one(scene);
+}
+
+/// The same with pressure–energy SPH, whose smoothed pressure of each inactive
+/// particle comes from its last step.
+#[test]
+fn a_resumed_run_with_individual_steps_and_pressure_energy_sph_matches_the_uninterrupted_one() {
+    let mut scene = sedov("steps = \"individual\"");
+    scene.hydro.scheme = SchemeChoice::Pesph;
     resumed_run_matches_the_uninterrupted_one(scene);
 }
 

@@ -52,9 +52,10 @@ enum Ingredient {
     DensityH,
 }
 
-/// The formulations with the thesis's kernel, one with a Wendland kernel, and
+/// The formulations with the thesis's kernel (and pressure–energy SPH), one with a Wendland kernel, and
 /// standard SPH with each ingredient that carries state between steps.
-const SCHEMES: [(&str, SceneKernel, Ingredient); 6] = [
+const SCHEMES: [(&str, SceneKernel, Ingredient); 7] = [
+    ("pesph", SceneKernel::CubicSpline, Ingredient::None),
     ("sph", SceneKernel::CubicSpline, Ingredient::None),
     ("rpsph", SceneKernel::CubicSpline, Ingredient::None),
     ("sph", SceneKernel::WendlandC4, Ingredient::None),

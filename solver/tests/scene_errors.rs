@@ -43,6 +43,11 @@ const CASES: &[(&str, &str, &str)] = &[
     ("missing time section", "[time]\nend = 0.1", ""),
     ("unknown scheme", "[time]", "[hydro]\nscheme = \"sph2\"\n[time]"),
     ("unknown kernel", "[time]", "[hydro]\nkernel = \"wendland_c5\"\n[time]"),
+    (
+        "pressure-energy SPH with h from the density",
+        "[time]",
+        "[hydro]\nscheme = \"pesph\"\n[smoothing]\nrule = \"density\"\n[time]",
+    ),
     ("conductivity with isothermal gas", "[time]", "[conductivity]\nalpha = 1.0\n[time]"),
     ("unknown conductivity signal", "[time]", "[conductivity]\nsignal = \"heat\"\n[time]"),
     ("negative viscosity", "[time]", "[viscosity]\nkind = \"monaghan\"\nalpha = -1.0\n[time]"),

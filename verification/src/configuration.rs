@@ -59,7 +59,10 @@ impl SchemeConfig {
         let scheme = match parts.next().unwrap_or_default() {
             "sph" => SchemeChoice::Sph,
             "rpsph" => SchemeChoice::Rpsph,
-            other => return Err(format!("`{name}`: unknown scheme `{other}`, expected `sph` or `rpsph` first")),
+            "pesph" => SchemeChoice::Pesph,
+            other => {
+                return Err(format!("`{name}`: unknown scheme `{other}`, expected `sph`, `rpsph` or `pesph` first"))
+            }
         };
         let mut config = Self::plain(scheme);
         let (mut kernel_set, mut neighbours_set) = (false, false);
@@ -170,6 +173,7 @@ impl fmt::Display for SchemeConfig {
         f.write_str(match self.scheme {
             SchemeChoice::Sph => "sph",
             SchemeChoice::Rpsph => "rpsph",
+            SchemeChoice::Pesph => "pesph",
         })?;
         if self.kernel != SceneKernel::CubicSpline {
             write!(f, "+{}", self.kernel.name())?;

@@ -108,5 +108,6 @@ pub fn scheme_name(scheme: SchemeChoice) -> &'static str {
     match scheme {
         SchemeChoice::Sph => "sph",
         SchemeChoice::Rpsph => "rpsph",
+        SchemeChoice::Pesph => "pesph",
     }
 }

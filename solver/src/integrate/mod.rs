@@ -24,6 +24,7 @@ use crate::neighbours::{NeighbourGrid, NeighbourLists};
 use crate::pair_block::PairParticle;
 use crate::particles::{Particles, PermuteScratch};
 use crate::potential::ExternalPotential;
+use crate::scheme::pressure_energy::compute_smoothed_pressure;
 use crate::scheme::viscosity_factor::{compute_viscosity_factors, ViscosityFactors};
 use crate::scheme::{Scheme, Viscosity};
 use crate::smoothing::SmoothingRule;
@@ -372,11 +373,17 @@ where
         });
     }
 
-    /// Pressure and sound speed of the `active` particles from their own internal energy.
+    /// Pressure and sound speed of the `active` particles from their own
+    /// internal energy; pressure–energy SPH keeps its smoothed pressure, which
+    /// the next force evaluation of the particle's neighbours reads.
     fn apply_internal_energy(&mut self, active: Active<'_>) {
         let energy = std::mem::take(&mut self.particles.internal_energy);
+        let smoothed = S::SMOOTHED_PRESSURE.then(|| self.particles.pressure.clone());
         apply_equation_of_state(&mut self.particles, &energy, self.model.eos, active);
         self.particles.internal_energy = energy;
+        if let Some(pressure) = smoothed {
+            self.particles.pressure = pressure;
+        }
     }
 
     /// The middle of an SPH step, after the drift: smoothing lengths, neighbours,
@@ -443,6 +450,17 @@ where
     /// predicted velocities) and the forces of the `active` particles, with the
     /// viscosity at the predicted velocity.
     fn forces(&mut self, active: Active<'_>) {
+        if S::SMOOTHED_PRESSURE {
+            let p = &mut self.particles;
+            compute_smoothed_pressure(
+                p,
+                &self.predicted_energy,
+                &self.lists,
+                self.model.kernel,
+                self.model.eos,
+                active,
+            );
+        }
         if V::SWITCHED {
             compute_viscosity_factors(
                 &mut self.viscosity_factors,

@@ -258,7 +258,7 @@ fn run_plan(plan: &Plan, context: &Context) -> Result<Vec<Metric>, ProblemError>
                         label: scheme_label(scheme),
                         points: curve.points,
                         style: match scheme.scheme {
-                            SchemeChoice::Sph => Style::Line,
+                            SchemeChoice::Sph | SchemeChoice::Pesph => Style::Line,
                             SchemeChoice::Rpsph => Style::Dashed,
                         },
                     });
@@ -301,7 +301,7 @@ fn peak_metric(row: &Row<'_>, setting: &Setting, scheme: &SchemeConfig, peak: f6
             ROUND_OFF,
             "exact solution: rest; round-off (issue target; Abel 2011, zero force at uniform pressure)",
         ),
-        (SchemeChoice::Sph, Start::Exact) => Metric::info(
+        (SchemeChoice::Sph | SchemeChoice::Pesph, Start::Exact) => Metric::info(
             row,
             &metric,
             peak,
@@ -322,6 +322,7 @@ fn scheme_label(scheme: &SchemeConfig) -> String {
         _ if !scheme.is_plain() => scheme.name(),
         SchemeChoice::Sph => "SPH".to_string(),
         SchemeChoice::Rpsph => "rpSPH".to_string(),
+        SchemeChoice::Pesph => "PE-SPH".to_string(),
     }
 }
 
