@@ -54,20 +54,8 @@ impl Scheme for PressureEnergySph {
 
 /// Pbar of the `active` particles into their pressure field, from the
 /// neighbours' specific internal energies `internal_energy` (the predicted
-/// ones) over the neighbour lists.
+/// ones) over the neighbour lists; the kernel's shape is chosen per particle.
 pub fn compute_smoothed_pressure<K: Kernel, E: EquationOfState>(
-    particles: &mut Particles,
-    internal_energy: &[f64],
-    lists: &NeighbourLists,
-    kernel: K,
-    eos: E,
-    active: Active<'_>,
-) {
-    with_shape!(kernel, |shape| smoothed_pressure_with_shape(particles, internal_energy, lists, shape, eos, active))
-}
-
-/// [`compute_smoothed_pressure`] with a kernel of a fixed shape.
-fn smoothed_pressure_with_shape<K: Kernel, E: EquationOfState>(
     particles: &mut Particles,
     internal_energy: &[f64],
     lists: &NeighbourLists,
@@ -80,12 +68,14 @@ fn smoothed_pressure_with_shape<K: Kernel, E: EquationOfState>(
     let sum = |i: usize| {
         let (own, r2) = lists.own_with_r2(i);
         let inv_h = 1.0 / h[i];
-        let mut sum = 0.0;
-        for (&j, &r2) in own.iter().zip(r2) {
-            let j = j as usize;
-            sum += mass[j] * eos.pressure(1.0, internal_energy[j]) * kernel.w_inv(r2.sqrt(), inv_h);
-        }
-        sum
+        with_shape!(kernel, |shape| {
+            let mut sum = 0.0;
+            for (&j, &r2) in own.iter().zip(r2) {
+                let j = j as usize;
+                sum += mass[j] * eos.pressure(1.0, internal_energy[j]) * shape.w_inv(r2.sqrt(), inv_h);
+            }
+            sum
+        })
     };
     evaluate(active, h.len(), sum, |i, p| pressure[i] = p);
 }
