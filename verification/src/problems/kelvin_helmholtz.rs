@@ -38,11 +38,16 @@
 //! issue's targets (<= 0.15 at 128 particles across, <= 0.05 at 256; information at
 //! other resolutions) and `best_error_ratio`, the best error over the previous
 //! resolution's (<= 1: "the error does not grow with resolution"); and the linear
-//! theory's `linear_growth_rate[modes=M]` with its convergence in modes.
+//! theory's `linear_growth_rate[modes=M]` with its convergence in modes. For
+//! McNally et al.'s set-up also `amplitude_error[...]` = max over t = 1 and 1.5 of
+//! |M(t) / M_ref(t) - 1| against their 4096^2 reference run (fig. 4), and per
+//! resolution `best_amplitude_error` with the modern-schemes issue's targets
+//! (<= 0.10 at 128, <= 0.05 at 256).
 //!
 //! Files: `mode_<case>.csv` (time, amplitude) per run, `linear_convergence.csv`,
 //! `mode_amplitude.png` (log M against t, one panel per scheme and viscosity, with
-//! the linear-theory slope), `density_<case>_t<time>.png`, and each run's folder.
+//! the linear-theory slope and the reference run's points),
+//! `density_<case>_t<time>.png`, and each run's folder.
 
 use crate::configuration::SchemeConfig;
 use crate::csv;
@@ -80,6 +85,15 @@ const LINEAR_PHASE_START: f64 = 1.5;
 /// Issue targets for the better scheme: |sigma_fit / sigma_lin - 1| at 128 and 256
 /// particles across (published KH growth-rate checks use 10–15 %).
 const TARGETS: [(usize, f64); 2] = [(128, 0.15), (256, 0.05)];
+
+/// McNally et al. (2012) fig. 4, the reference run at 4096^2 (as the
+/// modern-schemes issue reads it): (t, M).
+const MCNALLY_REFERENCE_AMPLITUDE: [(f64, f64); 2] = [(1.0, 0.0475), (1.5, 0.148)];
+
+/// Issue targets for `best_amplitude_error`, max_t |M(t) / M_ref(t) - 1| at the
+/// reference times, at 128 and 256 particles across (a grid code, AthenaK, is
+/// within 5.9 % at 128^2).
+const AMPLITUDE_TARGETS: [(usize, f64); 2] = [(128, 0.10), (256, 0.05)];
 
 /// Constant alpha = 1 viscosity damps the mode; the Balsara switch is the remedy to compare.
 const VISCOSITIES: [ViscositySetting; 2] = [MONAGHAN, BALSARA];
@@ -129,6 +143,8 @@ struct Setup {
     /// resolution, the others run at the finest for their maps and amplitude curves.
     seeds: Vec<f64>,
     gas: Gas,
+    /// A published M(t) of the same set-up at these times, if any.
+    reference_amplitude: &'static [(f64, f64)],
 }
 
 impl Setup {
@@ -141,6 +157,7 @@ impl Setup {
             inner: (2.0, -0.5),
             seeds: vec![0.01],
             gas: Gas::Adiabatic { gamma: 5.0 / 3.0 },
+            reference_amplitude: &MCNALLY_REFERENCE_AMPLITUDE,
         }
     }
 
@@ -153,6 +170,7 @@ impl Setup {
             inner: (2.0, -0.5),
             seeds: vec![0.01, 0.1],
             gas: Gas::Isothermal,
+            reference_amplitude: &[],
         }
     }
 
@@ -288,6 +306,26 @@ fn mode_amplitude(particles: &Particles) -> f64 {
         d += volume * weight;
     }
     2.0 * ((s / d).powi(2) + (c / d).powi(2)).sqrt()
+}
+
+/// max_k |M(t_k) / M_k - 1| over the `reference` points (t_k, M_k), with M
+/// interpolated linearly between the samples around t_k; `None` with no
+/// reference or when the run ended before a reference time.
+fn amplitude_error(amplitude: &[(f64, f64)], reference: &[(f64, f64)]) -> Option<f64> {
+    if reference.is_empty() {
+        return None;
+    }
+    let mut worst: f64 = 0.0;
+    for &(t, reference_m) in reference {
+        let after = amplitude.iter().position(|&(ta, _)| ta >= t)?;
+        let (t1, m1) = amplitude[after];
+        let m = match after.checked_sub(1).map(|k| amplitude[k]) {
+            Some((t0, m0)) if t1 > t => m0 + (m1 - m0) * (t - t0) / (t1 - t0),
+            _ => m1,
+        };
+        worst = worst.max((m / reference_m - 1.0).abs());
+    }
+    Some(worst)
 }
 
 /// Least-squares slope of ln M over the linear phase (see the module docs); `None`
@@ -450,6 +488,33 @@ fn run_problem(setup: &Setup, context: &Context) -> Result<Vec<Metric>, ProblemE
             metrics.push(Metric::info(&row, &format!("fit_window_end[{label}]"), f.end, "last t before M > 0.06"));
         }
     }
+    let amplitude_source = "McNally et al. 2012 fig. 4, 4096^2: M(1.0) = 0.0475, M(1.5) = 0.148";
+    for (growth, _) in &fitted {
+        if let Some(error) = amplitude_error(&growth.amplitude, setup.reference_amplitude) {
+            let case = growth.case;
+            let scheme = case.scheme.name();
+            let row = Row { problem: setup.name, scheme: &scheme, resolution: case.resolution, cost: growth.cost };
+            let metric = format!("amplitude_error[{}]", case.viscosity.label);
+            metrics.push(Metric::info(&row, &metric, error, amplitude_source));
+        }
+    }
+    for &resolution in &plan.resolutions {
+        let best = fitted
+            .iter()
+            .filter(|(g, _)| g.case.resolution == resolution)
+            .filter_map(|(g, _)| amplitude_error(&g.amplitude, setup.reference_amplitude).map(|e| (e, g)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let Some((error, growth)) = best else { continue };
+        let row = Row { problem: setup.name, scheme: "best", resolution, cost: growth.cost };
+        let source = format!(
+            "{amplitude_source} (best: {} {}); issue target for the modern configuration",
+            growth.case.scheme, growth.case.viscosity.label
+        );
+        metrics.push(match AMPLITUDE_TARGETS.iter().find(|(r, _)| *r == resolution) {
+            Some(&(_, target)) => Metric::at_most(&row, "best_amplitude_error", error, target, &source),
+            None => Metric::info(&row, "best_amplitude_error", error, &source),
+        });
+    }
     let mut previous_best: Option<f64> = None;
     for &resolution in &plan.resolutions {
         let best = fitted
@@ -514,6 +579,13 @@ fn write_amplitude_plot(setup: &Setup, context: &Context, runs: &[Growth], sigma
                     style: Style::Dashed,
                 });
             }
+            if !setup.reference_amplitude.is_empty() {
+                series.push(Series {
+                    label: "McNally et al. 2012, 4096^2".to_string(),
+                    points: setup.reference_amplitude.to_vec(),
+                    style: Style::Markers,
+                });
+            }
             panels.push(Panel {
                 title: format!("{}: {scheme} {}", setup.name, viscosity.label),
                 x_label: "t".to_string(),
@@ -539,5 +611,18 @@ mod tests {
         let fit = fit_growth(&curve).unwrap();
         assert!((fit.sigma - 2.5).abs() < 1e-12);
         assert!((0.01 * (2.5 * fit.start).exp()) >= 0.015 && 0.01 * (2.5 * fit.end).exp() <= 0.06);
+    }
+
+    /// The amplitude error interpolates between samples, takes the worst
+    /// reference time, and has no value for a run that stops short of one.
+    #[test]
+    fn amplitude_error_interpolates_and_takes_the_worst_time() {
+        let curve = [(0.0, 0.01), (0.9, 0.04), (1.1, 0.06), (1.5, 0.16)];
+        let error = amplitude_error(&curve, &MCNALLY_REFERENCE_AMPLITUDE).unwrap();
+        let at_one = (0.05 / 0.0475 - 1.0_f64).abs();
+        let at_one_and_a_half = (0.16 / 0.148 - 1.0_f64).abs();
+        assert!((error - at_one.max(at_one_and_a_half)).abs() < 1e-12, "{error}");
+        assert_eq!(amplitude_error(&curve[..3], &MCNALLY_REFERENCE_AMPLITUDE), None);
+        assert_eq!(amplitude_error(&curve, &[]), None);
     }
 }
