@@ -489,31 +489,27 @@ fn run_problem(setup: &Setup, context: &Context) -> Result<Vec<Metric>, ProblemE
         }
     }
     let amplitude_source = "McNally et al. 2012 fig. 4, 4096^2: M(1.0) = 0.0475, M(1.5) = 0.148";
-    for (growth, _) in &fitted {
-        if let Some(error) = amplitude_error(&growth.amplitude, setup.reference_amplitude) {
-            let case = growth.case;
-            let scheme = case.scheme.name();
-            let row = Row { problem: setup.name, scheme: &scheme, resolution: case.resolution, cost: growth.cost };
-            let metric = format!("amplitude_error[{}]", case.viscosity.label);
-            metrics.push(Metric::info(&row, &metric, error, amplitude_source));
-        }
+    let amplitude_errors: Vec<(&Growth, f64)> = fitted
+        .iter()
+        .filter_map(|(g, _)| amplitude_error(&g.amplitude, setup.reference_amplitude).map(|e| (*g, e)))
+        .collect();
+    for &(growth, error) in &amplitude_errors {
+        let case = growth.case;
+        let scheme = case.scheme.name();
+        let row = Row { problem: setup.name, scheme: &scheme, resolution: case.resolution, cost: growth.cost };
+        let metric = format!("amplitude_error[{}]", case.viscosity.label);
+        metrics.push(Metric::info(&row, &metric, error, amplitude_source));
     }
     for &resolution in &plan.resolutions {
-        let best = fitted
-            .iter()
-            .filter(|(g, _)| g.case.resolution == resolution)
-            .filter_map(|(g, _)| amplitude_error(&g.amplitude, setup.reference_amplitude).map(|e| (e, g)))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        let Some((error, growth)) = best else { continue };
+        let best =
+            amplitude_errors.iter().filter(|(g, _)| g.case.resolution == resolution).min_by(|a, b| a.1.total_cmp(&b.1));
+        let Some(&(growth, error)) = best else { continue };
         let row = Row { problem: setup.name, scheme: "best", resolution, cost: growth.cost };
         let source = format!(
             "{amplitude_source} (best: {} {}); issue target for the modern configuration",
             growth.case.scheme, growth.case.viscosity.label
         );
-        metrics.push(match AMPLITUDE_TARGETS.iter().find(|(r, _)| *r == resolution) {
-            Some(&(_, target)) => Metric::at_most(&row, "best_amplitude_error", error, target, &source),
-            None => Metric::info(&row, "best_amplitude_error", error, &source),
-        });
+        metrics.push(targeted(&row, "best_amplitude_error", error, &AMPLITUDE_TARGETS, &source));
     }
     let mut previous_best: Option<f64> = None;
     for &resolution in &plan.resolutions {
@@ -530,10 +526,7 @@ fn run_problem(setup: &Setup, context: &Context) -> Result<Vec<Metric>, ProblemE
             "{} (best: {} {}); issue target for the better scheme",
             reference, growth.case.scheme, growth.case.viscosity.label
         );
-        metrics.push(match TARGETS.iter().find(|(r, _)| *r == resolution) {
-            Some(&(_, target)) => Metric::at_most(&row, "best_growth_rate_error", error, target, &source),
-            None => Metric::info(&row, "best_growth_rate_error", error, &source),
-        });
+        metrics.push(targeted(&row, "best_growth_rate_error", error, &TARGETS, &source));
         if let Some(previous) = previous_best {
             metrics.push(Metric::at_most(
                 &row,
@@ -547,6 +540,15 @@ fn run_problem(setup: &Setup, context: &Context) -> Result<Vec<Metric>, ProblemE
     }
     write_amplitude_plot(setup, context, &runs, sigma_lin)?;
     Ok(metrics)
+}
+
+/// `value` held to the target of its resolution in `targets`, or information
+/// at a resolution without one.
+fn targeted(row: &Row<'_>, metric: &str, value: f64, targets: &[(usize, f64)], source: &str) -> Metric {
+    match targets.iter().find(|(r, _)| *r == row.resolution) {
+        Some(&(_, target)) => Metric::at_most(row, metric, value, target, source),
+        None => Metric::info(row, metric, value, source),
+    }
 }
 
 /// `mode_amplitude.png`: log M against t per scheme and viscosity, with the
