@@ -5,6 +5,7 @@
 #
 #   scripts/callgrind_check.sh           check against benchmarks/callgrind_baseline.txt
 #   scripts/callgrind_check.sh update    write the current count as the new baseline
+#   scripts/callgrind_check.sh count     print the current count alone
 #
 # Exit 1 when the count grew by more than the baseline's tolerance. A different
 # rustc than the baseline's skips the check with a message (counts differ
@@ -20,6 +21,10 @@ trap 'rm -rf "$work"' EXIT
 valgrind --tool=callgrind --callgrind-out-file="$work/callgrind.out" target/release/examples/workload >/dev/null 2>"$work/log"
 count=$(awk '/^(summary|totals):/ {print $2; exit}' "$work/callgrind.out")
 rustc_version=$(rustc --version)
+if [ "${1:-check}" = count ]; then
+  echo "$count"
+  exit 0
+fi
 if [ "${1:-check}" = update ]; then
   printf 'instructions %s\ntolerance 0.02\nrustc %s\n' "$count" "$rustc_version" > "$baseline"
   echo "baseline: $count instructions ($rustc_version)"

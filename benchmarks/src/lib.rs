@@ -5,7 +5,7 @@
 
 use feather::active::Active;
 use feather::domain::Domain;
-use feather::eos::Isothermal;
+use feather::eos::{IdealGas, Isothermal};
 use feather::hydro::{compute_density, compute_forces, ForceModel};
 use feather::ic::lattice::{Lattice, LatticeKind};
 use feather::integrate::{Simulation, TimeStepping};
@@ -96,6 +96,82 @@ pub fn modern_box_simulation(
     let smoothing = SmoothingRule { rule: SmoothingKind::Density, n_av: 56.0, n_min: 39, n_max: 74 };
     Simulation::new(particles, domain, model, smoothing, TimeStepping::default(), 0.0)
         .expect("the benchmark box is a valid initial state")
+}
+
+/// The box of the scaling measurements (`examples/scaling.rs`): about `n`
+/// particles on a square lattice in the periodic unit box, jittered by 1e-3 of
+/// the spacing, at rest, ideal gas (gamma = 5/3) with c_s = 1, standard SPH
+/// with the thesis-standard viscosity and h for 32 neighbours.
+pub fn scaling_simulation(n: usize) -> Simulation<SceneKernel, StandardSph, MonaghanViscosity, IdealGas, NoPotential> {
+    let across = (n as f64).sqrt().round() as usize;
+    let lattice = Lattice { kind: LatticeKind::Square, nx: across, density: 1.0, jitter: 1e-3, seed: 7 };
+    let mut particles = lattice.build([0.0, 0.0], [1.0, 1.0], 32.0);
+    let gamma = 5.0 / 3.0;
+    particles.internal_energy.fill(1.0 / (gamma * (gamma - 1.0)));
+    let model = ForceModel {
+        kernel: SceneKernel::CubicSpline,
+        scheme: StandardSph,
+        viscosity: VISCOSITY,
+        eos: IdealGas { gamma },
+        potential: NoPotential,
+        conductivity: None,
+    };
+    let domain = Domain::periodic_box([0.0, 0.0], [1.0, 1.0]);
+    Simulation::new(particles, domain, model, SmoothingRule::default(), TimeStepping::default(), 0.0)
+        .expect("the scaling box is a valid initial state")
+}
+
+/// Steps of [`measure_scaling`] left out of its timing (caches, allocations,
+/// the first re-sorts).
+pub const SCALING_WARM_STEPS: usize = 5;
+
+/// One point of the scaling measurement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalingPoint {
+    pub particles: usize,
+    pub timed_steps: usize,
+    /// Wall time per particle-step of the timed steps.
+    pub us_per_particle_step: f64,
+    /// Peak resident memory of the process ([`peak_resident_bytes`]) at the end.
+    pub peak_bytes: u64,
+}
+
+/// Sets up [`scaling_simulation`] with about `n` particles and takes `steps`
+/// global steps on the current thread pool, timing steps
+/// `SCALING_WARM_STEPS + 1..=steps` (as differencing a `steps`-step and a
+/// 5-step run would). The peak memory is the process's, so one measurement
+/// per process.
+pub fn measure_scaling(n: usize, steps: usize) -> ScalingPoint {
+    assert!(steps > SCALING_WARM_STEPS, "the scaling measurement needs more than {SCALING_WARM_STEPS} steps");
+    let mut sim = scaling_simulation(n);
+    let mut seconds = 0.0;
+    for step in 0..steps {
+        let dt = sim.time_step().dt;
+        let start = std::time::Instant::now();
+        sim.step(dt).expect("the scaling box steps");
+        if step >= SCALING_WARM_STEPS {
+            seconds += start.elapsed().as_secs_f64();
+        }
+    }
+    let particles = sim.particles.len();
+    let timed_steps = steps - SCALING_WARM_STEPS;
+    ScalingPoint {
+        particles,
+        timed_steps,
+        us_per_particle_step: seconds * 1e6 / (timed_steps * particles) as f64,
+        peak_bytes: peak_resident_bytes(),
+    }
+}
+
+/// The peak resident memory of this process so far (`VmHWM` of
+/// /proc/self/status), in bytes; 0 where it is not available.
+pub fn peak_resident_bytes() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|line| line.strip_prefix("VmHWM:"))
+        .and_then(|rest| rest.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        .map_or(0, |kib| kib * 1024)
 }
 
 /// The neighbour search of every step: grid build and pair lists; returns the pair count.

@@ -162,6 +162,19 @@ enum Command {
         #[arg(long, conflicts_with = "summarize")]
         resume: bool,
     },
+    /// Time a whole step and the peak memory on a uniform periodic box of N
+    /// particles (ideal gas, standard SPH, ~32 neighbours); prints one JSON line.
+    Scaling {
+        /// Particles (about; a square lattice).
+        #[arg(long, default_value_t = 1 << 20)]
+        particles: usize,
+        /// Steps; the first five are not timed.
+        #[arg(long, default_value_t = 25)]
+        steps: usize,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Judge the thesis's reported trends against finished studies and write the
     /// side-by-side table (claim, measured, agree).
     Thesis {
@@ -234,6 +247,21 @@ fn main() -> ExitCode {
                     ExitCode::from(code)
                 }
             }
+        }
+        Command::Scaling { particles, steps, threads } => {
+            if let Err(code) = set_threads(threads) {
+                return code;
+            }
+            if steps <= feather_benchmarks::SCALING_WARM_STEPS || particles == 0 {
+                eprintln!(
+                    "error: --steps must exceed {} and --particles be positive",
+                    feather_benchmarks::SCALING_WARM_STEPS
+                );
+                return ExitCode::from(2);
+            }
+            let point = feather_verify::report::scaling::ScalingRow::measure(particles, steps);
+            println!("{}", serde_json::to_string(&point).expect("a scaling row serialises"));
+            ExitCode::SUCCESS
         }
         Command::Thesis { temperature, strength, resolution, standard, spurs, trends, out } => {
             match thesis(temperature, strength, resolution, standard, spurs, &trends, out) {

@@ -6,6 +6,7 @@
 pub mod drift;
 pub mod provenance;
 pub mod readme;
+pub mod scaling;
 pub mod state_hash;
 pub mod work_precision;
 
@@ -62,6 +63,10 @@ pub struct ReportPlan {
     /// Particles and calls of the hot-loop timings.
     pub kernel_particles: usize,
     pub kernel_repeats: usize,
+    /// Box sizes of the scaling table (`scaling`), each on 1 and 2 threads; none in the quick report.
+    pub scaling_sizes: Vec<usize>,
+    /// The benchmark history to draw (`scripts/bench.sh history`), if any.
+    pub bench_history: Option<PathBuf>,
     /// Show the galaxy runs' progress bars.
     pub progress: bool,
     /// Keep the runs' snapshots and checkpoints (otherwise deleted once hashed).
@@ -113,6 +118,8 @@ impl ReportPlan {
             sweeps: vec![temperature],
             kernel_particles: 100_000,
             kernel_repeats: 11,
+            scaling_sizes: Vec::new(),
+            bench_history: None,
             progress: true,
             keep_snapshots: false,
         }
@@ -123,7 +130,8 @@ impl ReportPlan {
     /// two hard cases at N = 5000 to 180 Myr with the global step, the
     /// temperature and strength studies at N = 6000
     /// (`sweeps/temperature_n6000.toml` and `sweeps/strength_n6000.toml`, read
-    /// from the working directory: the repository root), and the hot loops at N = 1e6.
+    /// from the working directory: the repository root), the hot loops at N = 1e6,
+    /// the scaling table from N = 1e4 to 1.6e7 and the benchmark history's trend.
     pub fn full(schemes: Vec<SchemeConfig>) -> Result<Self, String> {
         let scene =
             Scene::from_toml_str(STANDARD_SCENE, "scenes/galaxy_standard.toml").expect("the standard scene is valid");
@@ -153,6 +161,8 @@ impl ReportPlan {
             sweeps,
             kernel_particles: 1_000_000,
             kernel_repeats: 5,
+            scaling_sizes: scaling::FULL_SIZES.to_vec(),
+            bench_history: Some(PathBuf::from("results/bench_history.csv")),
             ..Self::quick(schemes)
         })
     }
@@ -227,6 +237,10 @@ pub struct Report {
     pub sweeps: Vec<SweepRun>,
     /// Work–precision figures and the problem each belongs to.
     pub work_precision: Vec<(String, Option<String>)>,
+    /// The scaling table's points (none in the quick report).
+    pub scaling: Vec<scaling::ScalingRow>,
+    /// The benchmark history drawn in [`scaling::HISTORY_FIGURE`], if any.
+    pub bench_history: Option<Vec<scaling::HistoryRow>>,
 }
 
 /// Runs `plan` into `out` and writes the report; `progress` receives one line per stage.
@@ -271,7 +285,23 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
     }
 
     progress(&format!("hot loops at N = {} ...", plan.kernel_particles));
-    let benchmarks = kernel_metrics(plan.kernel_particles, plan.kernel_repeats);
+    let mut benchmarks = kernel_metrics(plan.kernel_particles, plan.kernel_repeats);
+    let mut scaling_rows = Vec::new();
+    for &n in &plan.scaling_sizes {
+        for threads in scaling::THREADS {
+            progress(&format!("scaling: N = {n} on {threads} threads ..."));
+            scaling_rows.push(scaling::ScalingRow::measure_apart(n, threads, scaling::STEPS)?);
+        }
+    }
+    benchmarks.extend(scaling::metrics(&scaling_rows));
+    let bench_history = match &plan.bench_history {
+        Some(path) => {
+            let rows = scaling::read_history(path)?;
+            scaling::write_history_figure(&out.join(scaling::HISTORY_FIGURE), &rows)?;
+            Some(rows)
+        }
+        None => None,
+    };
 
     progress("speed against error, hashes, README ...");
     let work_dir = out.join("work_precision");
@@ -303,7 +333,15 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
         provenance: Some(provenance),
     };
     write_json(&out.join("metrics.json"), &metrics)?;
-    let report = Report { plan_name: plan.name.clone(), metrics, galaxy_runs, sweeps, work_precision };
+    let report = Report {
+        plan_name: plan.name.clone(),
+        metrics,
+        galaxy_runs,
+        sweeps,
+        work_precision,
+        scaling: scaling_rows,
+        bench_history,
+    };
     let readme = readme::markdown(&report, out);
     std::fs::write(out.join("README.md"), readme).map_err(|e| format!("cannot write README.md: {e}"))?;
     let table = readme::verification_table(&report);

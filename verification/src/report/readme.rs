@@ -3,7 +3,7 @@
 //! final-state hashes) and `verification.md` (every metric), in Markdown that
 //! renders on any Git host.
 
-use super::{Report, SUMMARY_FIGURE};
+use super::{scaling, Report, SUMMARY_FIGURE};
 use crate::metric::Goal;
 use crate::summary;
 use std::fmt::Write as _;
@@ -227,12 +227,13 @@ pub fn markdown(report: &Report, out: &Path) -> String {
                  `cargo bench -p feather-benchmarks` measures the same loops with criterion's statistics.\n\n",
     );
     md.push_str("| loop | scheme | particles | ns per particle | calls |\n| --- | --- | ---: | ---: | ---: |\n");
-    for b in &m.benchmarks {
+    for b in m.benchmarks.iter().filter(|b| b.problem == "hot_loops") {
         let loop_name = b.metric.trim_end_matches("_ns_per_particle");
         let _ = writeln!(md, "| {loop_name} | {} | {} | {:.1} | {} |", b.scheme, b.resolution, b.value, b.steps);
     }
     md.push('\n');
 
+    md.push_str(&cost_at_scale(report));
     md.push_str("## Final-state hashes\n\n");
     md.push_str(
         "FNV-1a over the bits of time, step and each particle's id, position, velocity, mass, h, density, \
@@ -326,3 +327,32 @@ const FILES: &str = "## Files\n\n\
 - `galaxy/<scene>_<scheme>/`: maps (PNG, and their values as `.npz`), shear profiles, `analysis.csv`, \
 `angular_momentum.csv`, `result.json`, and the run's own files in `run/`;\n\
 - `sweeps/<study>/`: the study's base scene (`base.toml`), summary table and montage, and a folder per case.\n";
+
+/// The scaling table and the benchmark history's trend, where the report has them.
+fn cost_at_scale(report: &Report) -> String {
+    let mut md = String::new();
+    if !report.scaling.is_empty() {
+        md.push_str("## Cost at scale\n\n");
+        md.push_str(
+            "A whole global step of the uniform periodic box (square lattice jittered by 1e-3, ideal gas, \
+             standard SPH with Monaghan viscosity, ~32 neighbours; `feather scaling`), steps 6 to 25 timed, \
+             and the peak resident memory of the process, one process per point.\n\n",
+        );
+        md.push_str(&scaling::markdown(&report.scaling));
+        md.push('\n');
+    }
+    if let Some(rows) = &report.bench_history {
+        md.push_str("## Benchmark history\n\n");
+        let commits = scaling::commits(rows);
+        let _ = writeln!(
+            md,
+            "The criterion medians of the hot loops and the instruction count of the callgrind workload at each \
+             of the {} commits recorded in `results/bench_history.csv` (`scripts/bench.sh history`), each over \
+             its first recorded value. Commits in order: {}.\n",
+            commits.len(),
+            commits.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ")
+        );
+        let _ = writeln!(md, "![benchmark history]({})\n", scaling::HISTORY_FIGURE);
+    }
+    md
+}
