@@ -25,9 +25,10 @@ case "$action" in
     machine="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1 | tr -d ',') x $(nproc)"
     date=$(date -u +%Y-%m-%dT%H:%M:%SZ)
     rustc_version=$(rustc --version | tr -d ',')
+    # The count first: cargo bench rebuilds the workload example with the benches' feature set.
+    instructions=$(scripts/callgrind_check.sh count)
     rm -rf target/criterion/*/*/*/history target/criterion/*/*/history
     bench --save-baseline history "$@"
-    instructions=$(scripts/callgrind_check.sh count)
     [ -f "$history" ] || echo "commit,date,machine,rustc,benchmark,value,unit" > "$history"
     {
       echo "$commit,$date,$machine,$rustc_version,instructions/workload,$instructions,instructions"
