@@ -69,6 +69,21 @@ pub struct PairFields<'a> {
 }
 
 impl PairFields<'_> {
+    /// Panics unless every index of `block` is below the length of every
+    /// column (the empty optional ones aside), so that the gathers of the
+    /// block need no check of their own.
+    #[inline]
+    fn check_indices(&self, block: &[u32]) {
+        let n = self.position.len();
+        let required = [self.mass, self.h, self.inv_h, self.sound_speed, self.density, self.pressure, self.inv_rho2];
+        let optional = [self.switch, self.internal_energy, self.conduction];
+        let columns_fit = self.velocity.len() >= n
+            && required.iter().all(|c| c.len() >= n)
+            && optional.iter().all(|c| c.is_empty() || c.len() >= n);
+        let largest = block.iter().copied().max().map_or(0, |j| j as usize + 1);
+        assert!(columns_fit && largest <= n, "neighbour index beyond the particle arrays");
+    }
+
     /// The fields of particle j.
     #[inline]
     pub fn get(&self, j: usize) -> PairParticle {
@@ -237,12 +252,15 @@ impl NeighbourBlock {
         let block = &block[..block.len().min(BLOCK)];
         self.len = block.len();
         let f = particles;
+        f.check_indices(block);
         // A local copy, so that the domain's fields stay in registers across the loop.
         let domain = *domain;
         for (k, &j) in block.iter().enumerate() {
             let j = j as usize;
-            let d = domain.separation(&centre.position, &f.position[j]);
-            let dv = centre.velocity - f.velocity[j];
+            // SAFETY: `check_indices` found every j of the block below the length of every column.
+            let (position, velocity) = unsafe { (f.position.get_unchecked(j), f.velocity.get_unchecked(j)) };
+            let d = domain.separation(&centre.position, position);
+            let dv = centre.velocity - velocity;
             self.dx[k] = d.x;
             self.dy[k] = d.y;
             self.dvx[k] = dv.x;
@@ -384,11 +402,13 @@ impl NeighbourBlock {
     }
 }
 
-/// `column[j]` of every j in `block`, in order, into `into`.
+/// `column[j]` of every j in `block`, in order, into `into`; `block` must
+/// have passed [`PairFields::check_indices`] for a `column` of its fields.
 #[inline(always)]
 fn gather_column(into: &mut [f64; BLOCK], column: &[f64], block: &[u32]) {
     for (value, &j) in into.iter_mut().zip(block) {
-        *value = column[j as usize];
+        // SAFETY: `check_indices` found every j of the block below the column's length.
+        *value = unsafe { *column.get_unchecked(j as usize) };
     }
 }
 
