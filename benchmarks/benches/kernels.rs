@@ -66,16 +66,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "density", n);
             group.bench_function(BenchmarkId::new("cubic_spline", n), |b| {
-                b.iter(|| {
-                    compute_density(
-                        &mut particles,
-                        sim.lists(),
-                        &sim.domain,
-                        SceneKernel::CubicSpline,
-                        false,
-                        Active::All,
-                    )
-                })
+                b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, false, Active::All))
             });
             let position: Vec<[f32; 2]> = particles.position.iter().map(|p| [p.x as f32, p.y as f32]).collect();
             let mass: Vec<f32> = particles.mass.iter().map(|&m| m as f32).collect();
@@ -91,7 +82,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "force", n);
             let velocity = sim.particles.velocity.clone();
-            let mut reciprocals = feather::hydro::PairReciprocals::default();
+            let mut pair_particles = Vec::new();
             let (sph, rpsph) = (
                 box_model(SceneKernel::CubicSpline, StandardSph),
                 box_model(SceneKernel::CubicSpline, RelativePressureSph),
@@ -104,7 +95,7 @@ fn uniform_box(c: &mut Criterion) {
                         &[],
                         &[],
                         &[],
-                        &mut reciprocals,
+                        &mut pair_particles,
                         sim.lists(),
                         &sim.domain,
                         &sph,
@@ -122,7 +113,7 @@ fn uniform_box(c: &mut Criterion) {
                         &[],
                         &[],
                         &[],
-                        &mut reciprocals,
+                        &mut pair_particles,
                         sim.lists(),
                         &sim.domain,
                         &rpsph,
@@ -161,9 +152,7 @@ fn galaxy_disk(c: &mut Criterion) {
     bench_neighbour_search(&mut group, BenchmarkId::new("grid_and_pairs", n), &sim.particles, &sim.domain);
     let mut particles = sim.particles.clone();
     group.bench_function(BenchmarkId::new("density", n), |b| {
-        b.iter(|| {
-            compute_density(&mut particles, sim.lists(), &sim.domain, SceneKernel::CubicSpline, false, Active::All)
-        })
+        b.iter(|| compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, false, Active::All))
     });
     let dt = sim.time_step().dt;
     group.bench_function(BenchmarkId::new("sph_kdk_step", n), |b| b.iter(|| sim.step(dt).expect("step")));

@@ -227,7 +227,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
     let (mut grid, mut lists) = (NeighbourGrid::default(), NeighbourLists::default());
     let mut particles = sim.particles.clone();
     let velocity = sim.particles.velocity.clone();
-    let mut reciprocals = feather::hydro::PairReciprocals::default();
+    let mut pair_particles = Vec::new();
     let (sph, rpsph) =
         (box_model(SceneKernel::CubicSpline, StandardSph), box_model(SceneKernel::CubicSpline, RelativePressureSph));
     let mut timings = vec![
@@ -235,7 +235,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
             neighbour_search(&mut grid, &mut lists, &sim.particles, &sim.domain);
         }),
         timing("density", "-", &mut || {
-            compute_density(&mut particles, sim.lists(), &sim.domain, SceneKernel::CubicSpline, false, Active::All)
+            compute_density(&mut particles, sim.lists(), SceneKernel::CubicSpline, false, Active::All)
         }),
         timing("force", "sph", &mut || {
             compute_forces(
@@ -244,7 +244,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
                 &[],
                 &[],
                 &[],
-                &mut reciprocals,
+                &mut pair_particles,
                 sim.lists(),
                 &sim.domain,
                 &sph,
@@ -260,7 +260,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
                 &[],
                 &[],
                 &[],
-                &mut reciprocals,
+                &mut pair_particles,
                 sim.lists(),
                 &sim.domain,
                 &rpsph,

@@ -7,10 +7,6 @@
 
 use rayon::prelude::*;
 
-/// Particles whose results are computed before they are stored: the results
-/// are held for one block at a time, not for all particles.
-const RESULT_BLOCK: usize = 1 << 14;
-
 /// A selection of particles.
 #[derive(Debug, Clone, Copy)]
 pub enum Active<'a> {
@@ -26,9 +22,7 @@ pub fn evaluate<T: Send>(active: Active<'_>, n: usize, value: impl Fn(usize) -> 
 }
 
 /// [`evaluate`] with a scratch value that `init` makes once per parallel work
-/// item and `value` may reuse from particle to particle. The results are
-/// computed and stored [`RESULT_BLOCK`] particles at a time, so their buffer
-/// stays small and is reused.
+/// item and `value` may reuse from particle to particle.
 pub fn evaluate_with<T: Send, W>(
     active: Active<'_>,
     n: usize,
@@ -36,20 +30,15 @@ pub fn evaluate_with<T: Send, W>(
     value: impl Fn(&mut W, usize) -> T + Sync + Send,
     mut store: impl FnMut(usize, T),
 ) {
-    let selected = match active {
-        Active::All => n,
-        Active::Only(indices) => indices.len(),
-    };
-    let particle = |k: usize| match active {
-        Active::All => k,
-        Active::Only(indices) => indices[k],
-    };
-    let mut values = Vec::with_capacity(selected.min(RESULT_BLOCK));
-    for first in (0..selected).step_by(RESULT_BLOCK) {
-        let block = first..(first + RESULT_BLOCK).min(selected);
-        values.clear();
-        values.par_extend(block.clone().into_par_iter().map_init(&init, |w, k| value(w, particle(k))));
-        block.zip(values.drain(..)).for_each(|(k, v)| store(particle(k), v));
+    match active {
+        Active::All => {
+            let values: Vec<T> = (0..n).into_par_iter().map_init(&init, |w, i| value(w, i)).collect();
+            values.into_iter().enumerate().for_each(|(i, v)| store(i, v));
+        }
+        Active::Only(indices) => {
+            let values: Vec<T> = indices.par_iter().map_init(&init, |w, &i| value(w, i)).collect();
+            indices.iter().zip(values).for_each(|(&i, v)| store(i, v));
+        }
     }
 }
 

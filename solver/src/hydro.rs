@@ -10,7 +10,7 @@ use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::kernel::{with_shape, Kernel};
 use crate::neighbours::NeighbourLists;
-use crate::pair_block::{NeighbourBlock, PairFields, PairModel, PairSums};
+use crate::pair_block::{NeighbourBlock, PairModel, PairParticle, PairSums};
 use crate::particles::Particles;
 use crate::potential::ExternalPotential;
 use crate::scheme::conductivity::Conductivity;
@@ -19,87 +19,47 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 
 /// Density by summation over r_ij < S h_i, self included: `rho_i = sum_j m_j W(r_ij, h_i)`,
-/// over the own neighbour lists, for the `active` particles. Also
+/// with the r_ij the neighbour lists hold, for the `active` particles. Also
 /// records their neighbour counts N_i and, with `grad_h`, their grad-h factors
 /// `Omega_i = 1 + (h_i / (2 rho_i)) sum_j m_j dW(r_ij, h_i)/dh` (SPEC.md section 8.2).
 pub fn compute_density<K: Kernel>(
     particles: &mut Particles,
     lists: &NeighbourLists,
-    domain: &Domain,
     kernel: K,
     grad_h: bool,
     active: Active<'_>,
 ) {
     with_shape!(kernel, |shape| match grad_h {
-        true => density_with_shape::<_, true>(particles, lists, domain, shape, active),
-        false => density_with_shape::<_, false>(particles, lists, domain, shape, active),
+        true => density_with_shape::<_, true>(particles, lists, shape, active),
+        false => density_with_shape::<_, false>(particles, lists, shape, active),
     })
-}
-
-/// Neighbours per block of the density sum.
-const DENSITY_BLOCK: usize = 64;
-
-/// The density sum's per-neighbour values of one block: r_ij^2, m_j and the
-/// two terms.
-#[derive(Debug, Clone)]
-struct DensityBlock {
-    r2: [f64; DENSITY_BLOCK],
-    m: [f64; DENSITY_BLOCK],
-    term: [f64; DENSITY_BLOCK],
-    dterm: [f64; DENSITY_BLOCK],
-}
-
-impl Default for DensityBlock {
-    fn default() -> Self {
-        let zeros = [0.0; DENSITY_BLOCK];
-        Self { r2: zeros, m: zeros, term: zeros, dterm: zeros }
-    }
 }
 
 /// [`compute_density`] with a kernel of a fixed shape.
 fn density_with_shape<K: Kernel, const GRAD_H: bool>(
     particles: &mut Particles,
     lists: &NeighbourLists,
-    domain: &Domain,
     kernel: K,
     active: Active<'_>,
 ) {
-    let Particles { position, mass, h, density, neighbour_count, omega, .. } = particles;
-    let (position, mass, h) = (&*position, &*mass, &*h);
-    // Per block of neighbours: the separations and masses gathered, the
-    // terms in a loop without branches (it vectorises), then summed in list order.
-    let sum = |scratch: &mut Box<DensityBlock>, i: usize| {
-        let own = lists.own(i);
+    let Particles { mass, h, density, neighbour_count, omega, .. } = particles;
+    let (mass, h) = (&*mass, &*h);
+    let sum = |i: usize| {
+        let (own, r2) = lists.own_with_r2(i);
         let inv_h = 1.0 / h[i];
         let (mut sum, mut dsum_dh) = (0.0, 0.0);
-        let DensityBlock { r2, m, term, dterm } = &mut **scratch;
-        // A local copy, so that the domain's fields stay in registers across the loop.
-        let domain = *domain;
-        for block in own.chunks(DENSITY_BLOCK) {
-            for ((r2, m), &j) in r2.iter_mut().zip(m.iter_mut()).zip(block) {
-                *r2 = domain.separation(&position[i], &position[j as usize]).norm_squared();
-                *m = mass[j as usize];
-            }
-            let n = block.len();
-            for k in 0..n {
-                let r = r2[k].sqrt();
-                let w = kernel.w_inv(r, inv_h);
-                term[k] = m[k] * w;
-                if GRAD_H {
-                    dterm[k] = m[k] * (2.0 * w + r * kernel.dw_dr_inv(r, inv_h)) * inv_h;
-                }
-            }
-            for k in 0..n {
-                sum += term[k];
-                if GRAD_H {
-                    dsum_dh -= dterm[k];
-                }
+        for (&j, &r2) in own.iter().zip(r2) {
+            let r = r2.sqrt();
+            let w = kernel.w_inv(r, inv_h);
+            sum += mass[j as usize] * w;
+            if GRAD_H {
+                dsum_dh -= mass[j as usize] * (2.0 * w + r * kernel.dw_dr_inv(r, inv_h)) * inv_h;
             }
         }
         let omega = if GRAD_H { 1.0 + h[i] * dsum_dh / (2.0 * sum) } else { 1.0 };
         (sum, own.len() as u32, omega)
     };
-    evaluate_with(active, h.len(), Box::<DensityBlock>::default, sum, |i, (rho, count, o)| {
+    evaluate(active, h.len(), sum, |i, (rho, count, o)| {
         density[i] = rho;
         neighbour_count[i] = count;
         omega[i] = o;
@@ -122,14 +82,6 @@ pub fn apply_equation_of_state<E: EquationOfState>(
         pressure[i] = p;
         sound_speed[i] = c;
     });
-}
-
-/// 1/h and 1/rho^2 of every particle, as the force loop last took them
-/// ([`compute_forces`]).
-#[derive(Debug, Clone, Default)]
-pub struct PairReciprocals {
-    inv_h: Vec<f64>,
-    inv_rho2: Vec<f64>,
 }
 
 /// Everything the force loop needs besides the particles.
@@ -160,12 +112,12 @@ pub struct ForceModel<K, S, V, E, P> {
 /// 1/(Omega rho^2) instead (SPEC.md section 8.2, `crate::pair_block`).
 ///
 /// The pair terms are evaluated in blocks of gathered neighbours
-/// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, into
-/// `per_particle`, and the kernel and the viscosity are branch-free, so the
-/// pair loop vectorises. For fewer than a quarter of the particles active,
-/// only theirs and their neighbours' 1/h and 1/rho^2 are written (the others
-/// are left as they were and not read), so a substep with few active
-/// particles costs little more than their pairs.
+/// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, and the
+/// kernel and the viscosity are branch-free, so the pair loop vectorises.
+/// `pair_particles` is the buffer of the packed fields; for fewer than a
+/// quarter of the particles active, only theirs and their neighbours' are
+/// written (the others are left as they were and not read), so a substep with
+/// few active particles costs little more than their pairs.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
@@ -173,7 +125,7 @@ pub fn compute_forces<K, S, V, E, P>(
     viscosity_factor: &[f64],
     internal_energy: &[f64],
     conduction_alpha: &[f64],
-    per_particle: &mut PairReciprocals,
+    pair_particles: &mut Vec<PairParticle>,
     lists: &NeighbourLists,
     domain: &Domain,
     model: &ForceModel<K, S, V, E, P>,
@@ -204,22 +156,31 @@ pub fn compute_forces<K, S, V, E, P>(
         (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed, &*omega);
     let conducts = E::EVOLVES_ENERGY && model.conductivity.is_some();
     let switched_conduction = conducts && model.conductivity.is_some_and(|c| c.switch.is_some());
-    let reciprocals = |i: usize| {
-        let inv_rho2 = if S::SMOOTHED_PRESSURE {
+    let constant_conduction = model.conductivity.map_or(0.0, |c| c.alpha);
+    let pack = |i: usize| PairParticle {
+        position: position[i],
+        velocity: viscosity_velocity[i],
+        mass: mass[i],
+        h: h[i],
+        inv_h: 1.0 / h[i],
+        sound_speed: sound_speed[i],
+        density: density[i],
+        pressure: pressure[i],
+        inv_rho2: if S::SMOOTHED_PRESSURE {
             model.eos.pressure(1.0, internal_energy[i]) / pressure[i]
         } else if grad_h {
             1.0 / (omega[i] * density[i] * density[i])
         } else {
             1.0 / (density[i] * density[i])
-        };
-        (1.0 / h[i], inv_rho2)
+        },
+        switch: if V::SWITCHED { viscosity_factor[i] } else { 0.0 },
+        internal_energy: if conducts { internal_energy[i] } else { 0.0 },
+        conduction: if switched_conduction { conduction_alpha[i] } else { constant_conduction },
     };
     let n = position.len();
-    let PairReciprocals { inv_h, inv_rho2 } = per_particle;
     match active {
         Active::Only(indices) if 4 * indices.len() < n => {
-            inv_h.resize(n, 0.0);
-            inv_rho2.resize(n, 0.0);
+            pair_particles.resize(n, PairParticle::default());
             let mut needed = vec![false; n];
             for &i in indices {
                 for j in lists.all(i) {
@@ -227,34 +188,17 @@ pub fn compute_forces<K, S, V, E, P>(
                 }
             }
             let read: Vec<usize> = needed.par_iter().enumerate().filter(|(_, &r)| r).map(|(j, _)| j).collect();
-            let values: Vec<(f64, f64)> = read.par_iter().map(|&j| reciprocals(j)).collect();
-            for (&j, (a, b)) in read.iter().zip(values) {
-                (inv_h[j], inv_rho2[j]) = (a, b);
+            let packed: Vec<PairParticle> = read.par_iter().map(|&j| pack(j)).collect();
+            for (&j, p) in read.iter().zip(packed) {
+                pair_particles[j] = p;
             }
         }
         _ => {
-            inv_h.resize(n, 0.0);
-            inv_rho2.resize(n, 0.0);
-            inv_h.par_iter_mut().zip(inv_rho2.par_iter_mut()).enumerate().for_each(|(i, (a, b))| {
-                (*a, *b) = reciprocals(i);
-            });
+            pair_particles.clear();
+            pair_particles.par_extend((0..n).into_par_iter().map(pack));
         }
     }
-    let fields = PairFields {
-        position,
-        velocity: viscosity_velocity,
-        mass,
-        h,
-        inv_h,
-        sound_speed,
-        density,
-        pressure,
-        inv_rho2,
-        switch: if V::SWITCHED { viscosity_factor } else { &[] },
-        internal_energy: if conducts { internal_energy } else { &[] },
-        conduction: if switched_conduction { conduction_alpha } else { &[] },
-        constant_conduction: model.conductivity.map_or(0.0, |c| c.alpha),
-    };
+    let pair_particles = &*pair_particles;
     let pair_model = PairModel {
         kernel: model.kernel,
         scheme: model.scheme,
@@ -263,10 +207,10 @@ pub fn compute_forces<K, S, V, E, P>(
         grad_h,
     };
     let pair_sums = |block: &mut Box<NeighbourBlock>, i: usize| {
-        let centre = fields.get(i);
+        let centre = pair_particles[i];
         let mut sums = PairSums::default();
         for neighbours in [lists.own(i), lists.extra(i)] {
-            block.accumulate::<K, S, V, E>(&centre, neighbours, &fields, domain, &pair_model, &mut sums);
+            block.accumulate::<K, S, V, E>(&centre, neighbours, pair_particles, domain, &pair_model, &mut sums);
         }
         (sums.acceleration + model.potential.acceleration(&position[i], time), sums.energy_rate, sums.max_mu)
     };

@@ -134,7 +134,8 @@ impl NeighbourTree {
         }
     }
 
-    /// Appends to `own` every particle j with r_ij < `radius`, and to `extra` every j with `radius` <= r_ij < S h_j (h_j of
+    /// Appends to `own` every particle j with r_ij < `radius` and r_ij^2 to
+    /// `own_r2`, and to `extra` every j with `radius` <= r_ij < S h_j (h_j of
     /// the last refit), each in the tree's order, searching the `leaves` that
     /// [`Self::leaves_near`] gave for a box holding x and a radius at least
     /// `radius`. Of those it searches the ones that a walk for x alone would
@@ -145,12 +146,13 @@ impl NeighbourTree {
         radius: f64,
         leaves: &[u32],
         own: &mut Vec<u32>,
+        own_r2: &mut Vec<f64>,
         extra: &mut Vec<u32>,
     ) {
         if self.is_open() {
-            self.collect_pairs_in::<false>(x, radius, leaves, own, extra);
+            self.collect_pairs_in::<false>(x, radius, leaves, own, own_r2, extra);
         } else {
-            self.collect_pairs_in::<true>(x, radius, leaves, own, extra);
+            self.collect_pairs_in::<true>(x, radius, leaves, own, own_r2, extra);
         }
     }
 
@@ -161,6 +163,7 @@ impl NeighbourTree {
         radius: f64,
         leaves: &[u32],
         own: &mut Vec<u32>,
+        own_r2: &mut Vec<f64>,
         extra: &mut Vec<u32>,
     ) {
         let r2_own = radius * radius;
@@ -193,6 +196,7 @@ impl NeighbourTree {
             while own_bits != 0 {
                 let k = own_bits.trailing_zeros() as usize;
                 own.push(members[k]);
+                own_r2.push(r2[k]);
                 own_bits &= own_bits - 1;
             }
             while extra_bits != 0 {
@@ -424,8 +428,8 @@ mod tests {
                     for (lo, hi, radius) in groups {
                         let mut leaves = Vec::new();
                         tree.leaves_near(&lo, &hi, radius, &mut leaves);
-                        let (mut own, mut extra) = (Vec::new(), Vec::new());
-                        tree.collect_pairs(&x, 2.0 * h[i], &leaves, &mut own, &mut extra);
+                        let (mut own, mut own_r2, mut extra) = (Vec::new(), Vec::new(), Vec::new());
+                        tree.collect_pairs(&x, 2.0 * h[i], &leaves, &mut own, &mut own_r2, &mut extra);
                         let mut own: Vec<usize> = own.into_iter().map(|j| j as usize).collect();
                         let mut extra: Vec<usize> = extra.into_iter().map(|j| j as usize).collect();
                         own.sort_unstable();

@@ -10,8 +10,8 @@
 //! r_ij < S max(h_i, h_j) (S = kernel support in units of h, 2 for the cubic spline):
 //! the *own* list r_ij < S h_i (self included; the density sum and the neighbour
 //! count use it) and the *extra* list S h_i <= r_ij < S h_j (the symmetric force
-//! needs it when a neighbour's kernel is wider). The lists hold indices alone
-//! (4 bytes a pair); the sums measure r_ij again from the positions.
+//! needs it when a neighbour's kernel is wider). The own lists keep each entry's
+//! r_ij^2, which the density sum reads instead of measuring the pair again.
 //!
 //! Periodic axes wrap cell indices; open axes cover the particles' bounding box and
 //! clamp cell coordinates to it. Clamping is monotone, so a query still visits every
@@ -62,15 +62,15 @@ impl Axis {
         self.raw_cell(x).clamp(0, self.cells as i64 - 1) as usize
     }
 
-    /// The cells within [lo - radius, hi + radius], each at most once, as up to two
+    /// The cells within [x - radius, x + radius], each at most once, as up to two
     /// contiguous index ranges `(first, end, shift)`: a periodic range may wrap
     /// around, and `shift` is the periodic image offset to add to the positions
     /// of the particles in it (0 on open axes). `None` marks a range that covers
     /// the whole axis, where the minimum image must be taken per pair.
     #[inline]
-    fn ranges(&self, lo: f64, hi: f64, radius: f64) -> [(usize, usize, Option<f64>); 2] {
-        let lo = self.raw_cell(lo - radius);
-        let hi = self.raw_cell(hi + radius);
+    fn ranges(&self, x: f64, radius: f64) -> [(usize, usize, Option<f64>); 2] {
+        let lo = self.raw_cell(x - radius);
+        let hi = self.raw_cell(x + radius);
         let n = self.cells as i64;
         const EMPTY: (usize, usize, Option<f64>) = (0, 0, Some(0.0));
         if self.periodic {
@@ -93,12 +93,12 @@ impl Axis {
         }
     }
 
-    /// Distance from [lo, hi] to the cell interval [origin + c w, origin + (c + 1) w)
-    /// shifted by `shift` (0 when they overlap).
+    /// Distance from x to the cell interval [origin + c w, origin + (c + 1) w) shifted
+    /// by `shift` (0 when x is inside).
     #[inline]
-    fn gap(&self, lo: f64, hi: f64, cell: usize, shift: f64) -> f64 {
-        let start = self.origin + cell as f64 * self.width + shift;
-        (start - hi).max(lo - (start + self.width)).max(0.0)
+    fn gap(&self, x: f64, cell: usize, shift: f64) -> f64 {
+        let lo = self.origin + cell as f64 * self.width + shift;
+        (lo - x).max(x - (lo + self.width)).max(0.0)
     }
 }
 
@@ -228,29 +228,27 @@ impl NeighbourGrid {
         axes
     }
 
-    /// Calls `run(start, end, shift)` for every run `start..end` of sorted
-    /// particles that can lie within `radius` of a point of the box [lo, hi]:
-    /// the cells of each row that the box's reach touches. `shift` is the run's
-    /// periodic image offset, so that `x - shift - x_j` is the separation of a
-    /// point x of the box; `None` when the run spans a whole periodic axis and
-    /// the minimum image must be taken per pair.
+    /// Calls `run(start, end, image)` for every run `start..end` of sorted
+    /// particles that can lie within `radius` of x: the cells of each row that
+    /// the circle reaches. `image` is x moved by the run's periodic image offset,
+    /// so that `image - x_j` is the separation; `None` when the run spans a whole
+    /// periodic axis and the minimum image must be taken per pair.
     #[inline]
     fn for_each_candidate_run(
         &self,
-        lo: &Vector2<f64>,
-        hi: &Vector2<f64>,
+        x: &Vector2<f64>,
         radius: f64,
         mut run: impl FnMut(usize, usize, Option<Vector2<f64>>),
     ) {
         let [ax, ay] = self.axes;
         let r2max = radius * radius;
-        for (ylo, yhi, y_shift) in ay.ranges(lo.y, hi.y, radius) {
+        for (ylo, yhi, y_shift) in ay.ranges(x.y, radius) {
             for cy in ylo..yhi {
-                // Only the part of the row within reach: x half-width sqrt(R^2 - dy^2).
+                // Only the part of the row within the circle: x half-width sqrt(R^2 - dy^2).
                 // Edge rows of an open axis also hold the clamped outliers: no pruning.
                 let edge_row = !ay.periodic && (cy == 0 || cy + 1 == ay.cells);
                 let dy = match y_shift {
-                    Some(shift) if !edge_row => ay.gap(lo.y, hi.y, cy, shift),
+                    Some(shift) if !edge_row => ay.gap(x.y, cy, shift),
                     _ => 0.0,
                 };
                 if dy >= radius {
@@ -258,17 +256,17 @@ impl NeighbourGrid {
                 }
                 let half_width = (r2max - dy * dy).sqrt();
                 let row = cy * ax.cells;
-                for (xlo, xhi, x_shift) in ax.ranges(lo.x, hi.x, half_width) {
+                for (xlo, xhi, x_shift) in ax.ranges(x.x, half_width) {
                     if xlo == xhi {
                         continue;
                     }
                     let start = self.cell_start[row + xlo] as usize;
                     let end = self.cell_start[row + xhi] as usize;
-                    let shift = match (x_shift, y_shift) {
-                        (Some(sx), Some(sy)) => Some(Vector2::new(sx, sy)),
+                    let image = match (x_shift, y_shift) {
+                        (Some(sx), Some(sy)) => Some(Vector2::new(x.x - sx, x.y - sy)),
                         _ => None,
                     };
-                    run(start, end, shift);
+                    run(start, end, image);
                 }
             }
         }
@@ -287,10 +285,10 @@ impl NeighbourGrid {
     ) {
         let domain = self.domain.as_ref().expect("grid queried before build");
         let r2max = radius * radius;
-        self.for_each_candidate_run(x, x, radius, |start, end, shift| {
+        self.for_each_candidate_run(x, radius, |start, end, image| {
             for (j, pj) in positions[start..end].iter().enumerate() {
-                let d = match shift {
-                    Some(shift) => image(x, &shift) - pj,
+                let d = match image {
+                    Some(image) => image - pj,
                     None => domain.separation(x, pj),
                 };
                 let r2 = d.norm_squared();
@@ -301,70 +299,23 @@ impl NeighbourGrid {
         });
     }
 
-    /// Appends to `indices` every particle j with |x - x_j| < radius, in the
-    /// order of [`Self::for_each_within`].
+    /// Appends to `indices` every particle j with |x - x_j| < radius, and its
+    /// r_ij^2 to `r2`, in the order of [`Self::for_each_within`].
     #[inline]
-    pub fn collect_within(&self, x: &Vector2<f64>, radius: f64, positions: &[Vector2<f64>], indices: &mut Vec<u32>) {
+    pub fn collect_within(
+        &self,
+        x: &Vector2<f64>,
+        radius: f64,
+        positions: &[Vector2<f64>],
+        indices: &mut Vec<u32>,
+        r2: &mut Vec<f64>,
+    ) {
         let domain = self.domain.as_ref().expect("grid queried before build");
         let r2max = radius * radius;
-        self.for_each_candidate_run(x, x, radius, |start, end, shift| match shift {
-            Some(shift) => {
-                let image = image(x, &shift);
-                append_inside(positions, start..end, r2max, |pj| image - pj, indices)
-            }
-            None => append_inside(positions, start..end, r2max, |pj| domain.separation(x, pj), indices),
+        self.for_each_candidate_run(x, radius, |start, end, image| match image {
+            Some(image) => append_inside(positions, start..end, r2max, |pj| image - pj, indices, r2),
+            None => append_inside(positions, start..end, r2max, |pj| domain.separation(x, pj), indices, r2),
         });
-    }
-
-    /// The own lists of the sorted particles `particles` (all of them in
-    /// order), appended to `own`, with the end of each list pushed to `ends`:
-    /// the same lists as [`Self::collect_within`] with radius `support h_i`
-    /// gives each. The particles of a cell share one search for the cell's
-    /// extent and widest radius, and each then only tests the candidates.
-    /// A cell whose search would span a whole periodic axis lists its
-    /// particles one by one.
-    pub fn collect_cell_lists(
-        &self,
-        particles: std::ops::Range<usize>,
-        positions: &[Vector2<f64>],
-        h: &[f64],
-        support: f64,
-        own: &mut Vec<u32>,
-        ends: &mut Vec<u32>,
-    ) {
-        let [ax, ay] = self.axes;
-        let cell = |p: &Vector2<f64>| ay.cell(p.y) * ax.cells + ax.cell(p.x);
-        let mut runs = Vec::new();
-        let mut first = particles.start;
-        while first < particles.end {
-            let c = cell(&positions[first]);
-            let end = (first + 1..particles.end).find(|&i| cell(&positions[i]) != c).unwrap_or(particles.end);
-            let group = first..end;
-            first = end;
-            let (mut lo, mut hi, mut radius) = (positions[group.start], positions[group.start], 0.0f64);
-            for i in group.clone() {
-                lo = lo.inf(&positions[i]);
-                hi = hi.sup(&positions[i]);
-                radius = radius.max(support * h[i]);
-            }
-            runs.clear();
-            self.for_each_candidate_run(&lo, &hi, radius, |start, end, shift| runs.push((start, end, shift)));
-            if runs.iter().any(|&(_, _, shift)| shift.is_none()) {
-                for i in group {
-                    self.collect_within(&positions[i], support * h[i], positions, own);
-                    ends.push(own.len() as u32);
-                }
-                continue;
-            }
-            for i in group {
-                let (x, reach) = (&positions[i], support * h[i]);
-                for &(start, end, shift) in &runs {
-                    let image = image(x, &shift.expect("checked above"));
-                    append_inside(positions, start..end, reach * reach, |pj| image - pj, own);
-                }
-                ends.push(own.len() as u32);
-            }
-        }
     }
 
     /// Number of particles with |x - x_j| < radius.
@@ -375,18 +326,10 @@ impl NeighbourGrid {
     }
 }
 
-/// x moved by a run's periodic image offset, component by component as the
-/// separations `image - x_j` of every query take it.
-#[inline]
-fn image(x: &Vector2<f64>, shift: &Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(x.x - shift.x, x.y - shift.y)
-}
-
 /// Appends the candidates `run` of `positions` with r_ij^2 < `r2max` to
-/// `indices`, in order. The separations of up to 64 candidates at a time are
-/// tested in a loop without branches into a bit per candidate, and only the
-/// set bits are visited, so the cost follows the neighbours found more than the
-/// candidates tried.
+/// `indices` and their r_ij^2 to `r2`. Every candidate is written and the write
+/// position advances only for those inside, so the loop has no data-dependent
+/// branch.
 #[inline]
 fn append_inside(
     positions: &[Vector2<f64>],
@@ -394,20 +337,22 @@ fn append_inside(
     r2max: f64,
     separation: impl Fn(&Vector2<f64>) -> Vector2<f64>,
     indices: &mut Vec<u32>,
+    r2: &mut Vec<f64>,
 ) {
-    let mut first = run.start;
-    for block in positions[run].chunks(64) {
-        let mut inside = 0u64;
-        for (k, pj) in block.iter().enumerate() {
-            inside |= u64::from(separation(pj).norm_squared() < r2max) << k;
-        }
-        indices.reserve(inside.count_ones() as usize);
-        while inside != 0 {
-            indices.push((first + inside.trailing_zeros() as usize) as u32);
-            inside &= inside - 1;
-        }
-        first += block.len();
+    let (base, base_r2) = (indices.len(), r2.len());
+    let start = run.start;
+    indices.resize(base + run.len(), 0);
+    r2.resize(base_r2 + run.len(), 0.0);
+    let (slots, slot_r2) = (&mut indices[base..], &mut r2[base_r2..]);
+    let mut kept = 0;
+    for (j, pj) in positions[run].iter().enumerate() {
+        let dist2 = separation(pj).norm_squared();
+        slots[kept] = (start + j) as u32;
+        slot_r2[kept] = dist2;
+        kept += usize::from(dist2 < r2max);
     }
+    indices.truncate(base + kept);
+    r2.truncate(base_r2 + kept);
 }
 
 /// The leaves of the tree near each of a few particles, from one walk per
@@ -458,6 +403,7 @@ pub struct NeighbourLists {
     chunks: Vec<ChunkLists>,
     extra_start: Vec<u32>,
     extra: Vec<u32>,
+    extra_pairs: Vec<(u32, u32)>,
     next_slot: Vec<u32>,
 }
 
@@ -466,6 +412,8 @@ struct ChunkLists {
     /// `own[start[k]..start[k + 1]]` is the own list of the chunk's k-th particle.
     start: Vec<u32>,
     own: Vec<u32>,
+    /// r_ij^2 of each entry of `own`.
+    r2: Vec<f64>,
     /// Pairs (list, entry) for the extra lists: `entry` goes into `list`'s.
     pairs: Vec<(u32, u32)>,
 }
@@ -487,18 +435,18 @@ impl ChunkLists {
         self.start.clear();
         self.start.push(0);
         self.own.clear();
-        let Some(old) = old else {
-            grid.collect_cell_lists(particles, positions, h, support, &mut self.own, &mut self.start);
-            return;
-        };
+        self.r2.clear();
         let mut relist = relist.iter().peekable();
         let first = particles.start;
         for i in particles {
-            if relist.next_if_eq(&&i).is_some() {
-                grid.collect_within(&positions[i], support * h[i], positions, &mut self.own);
-            } else {
-                let k = i - first;
-                self.own.extend_from_slice(&old.own[old.start[k] as usize..old.start[k + 1] as usize]);
+            match old {
+                Some(old) if relist.next_if_eq(&&i).is_none() => {
+                    let k = i - first;
+                    let entries = old.start[k] as usize..old.start[k + 1] as usize;
+                    self.own.extend_from_slice(&old.own[entries.clone()]);
+                    self.r2.extend_from_slice(&old.r2[entries]);
+                }
+                _ => grid.collect_within(&positions[i], support * h[i], positions, &mut self.own, &mut self.r2),
             }
             self.start.push(self.own.len() as u32);
         }
@@ -509,8 +457,7 @@ impl NeighbourLists {
     /// Builds the lists for particles sorted by the last `grid.build`.
     pub fn build(&mut self, grid: &NeighbourGrid, positions: &[Vector2<f64>], h: &[f64], support: f64) {
         self.build_own(grid, positions, h, support);
-        let domain = grid.domain.as_ref().expect("grid queried before build");
-        self.build_extra(positions, h, support, domain);
+        self.build_extra(h, support);
     }
 
     /// The own lists alone; [`Self::build_extra`] must follow before
@@ -558,20 +505,18 @@ impl NeighbourLists {
     }
 
     /// The extra lists from the own lists: i goes into j's extra list for every
-    /// j in i's own list with S h_j <= r_ij (i's list holds j, j's does not
-    /// hold i). Only a j with h_j < h_i can be one, so only those are measured.
-    pub fn build_extra(&mut self, positions: &[Vector2<f64>], h: &[f64], support: f64, domain: &Domain) {
+    /// j in i's own list with S h_j <= r_ij (i's list holds j, j's does not hold i).
+    pub fn build_extra(&mut self, h: &[f64], support: f64) {
         let n = h.len();
         self.chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
             chunk.pairs.clear();
             for (k, entries) in chunk.start.windows(2).enumerate() {
-                let i = c * CHUNK + k;
-                for &j in &chunk.own[entries[0] as usize..entries[1] as usize] {
+                let i = (c * CHUNK + k) as u32;
+                let entries = entries[0] as usize..entries[1] as usize;
+                for (&j, &r2) in chunk.own[entries.clone()].iter().zip(&chunk.r2[entries]) {
                     let reach_j = support * h[j as usize];
-                    if h[j as usize] < h[i]
-                        && domain.separation(&positions[i], &positions[j as usize]).norm_squared() >= reach_j * reach_j
-                    {
-                        chunk.pairs.push((j, i as u32));
+                    if r2 >= reach_j * reach_j {
+                        chunk.pairs.push((j, i));
                     }
                 }
             }
@@ -606,15 +551,16 @@ impl NeighbourLists {
             let near = LeavesNear::of_groups(members, tree, positions, h, support);
             let mut listed = members.iter().enumerate().peekable();
             let mut reaching = Vec::new();
-            let ChunkLists { start, own, pairs } = chunk;
+            let ChunkLists { start, own, r2, pairs } = chunk;
             start.clear();
             start.push(0);
             own.clear();
+            r2.clear();
             pairs.clear();
             for i in particles {
                 if let Some((k, _)) = listed.next_if(|&(_, &j)| j == i) {
                     reaching.clear();
-                    tree.collect_pairs(&positions[i], support * h[i], near.of(k), own, &mut reaching);
+                    tree.collect_pairs(&positions[i], support * h[i], near.of(k), own, r2, &mut reaching);
                     reaching.sort_unstable();
                     pairs.extend(reaching.iter().map(|&j| (i as u32, j)));
                 }
@@ -669,20 +615,23 @@ impl NeighbourLists {
 
     /// The extra lists from the chunks' pairs (list, entry), in chunk order.
     fn assemble_extra(&mut self, n: usize) {
-        let pairs = || self.chunks.iter().flat_map(|chunk| &chunk.pairs);
+        self.extra_pairs.clear();
+        for chunk in &self.chunks {
+            self.extra_pairs.extend_from_slice(&chunk.pairs);
+        }
         self.extra_start.clear();
         self.extra_start.resize(n + 1, 0);
-        for &(i, _) in pairs() {
+        for &(i, _) in &self.extra_pairs {
             self.extra_start[i as usize + 1] += 1;
         }
         for i in 0..n {
             self.extra_start[i + 1] += self.extra_start[i];
         }
         self.extra.clear();
-        self.extra.resize(self.extra_start[n] as usize, 0);
+        self.extra.resize(self.extra_pairs.len(), 0);
         self.next_slot.clear();
         self.next_slot.extend_from_slice(&self.extra_start[..n]);
-        for &(i, j) in pairs() {
+        for &(i, j) in &self.extra_pairs {
             let slot = &mut self.next_slot[i as usize];
             self.extra[*slot as usize] = j;
             *slot += 1;
@@ -695,6 +644,15 @@ impl NeighbourLists {
         let chunk = &self.chunks[i / CHUNK];
         let k = i % CHUNK;
         &chunk.own[chunk.start[k] as usize..chunk.start[k + 1] as usize]
+    }
+
+    /// The own list of i with r_ij^2 of each entry, as the grid measured it.
+    #[inline]
+    pub fn own_with_r2(&self, i: usize) -> (&[u32], &[f64]) {
+        let chunk = &self.chunks[i / CHUNK];
+        let k = i % CHUNK;
+        let entries = chunk.start[k] as usize..chunk.start[k + 1] as usize;
+        (&chunk.own[entries.clone()], &chunk.r2[entries])
     }
 
     /// Particles j with S h_i <= r_ij < S h_j, in increasing index order.

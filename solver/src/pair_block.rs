@@ -2,8 +2,7 @@
 //! neighbours gathered into contiguous arrays.
 //!
 //! A particle's neighbours are scattered in memory; their fields are first copied
-//! from the particle arrays ([`PairFields`]) into one [`NeighbourBlock`] of at
-//! most [`BLOCK`] entries, and the pair terms are
+//! into one [`NeighbourBlock`] of at most [`BLOCK`] entries, and the pair terms are
 //! then evaluated by a loop over those arrays with no index lookups and no
 //! branches, which the compiler turns into vector instructions. The terms are
 //! summed afterwards in list order, so the result is the same, bit for bit, as a
@@ -21,7 +20,8 @@ use nalgebra::Vector2;
 /// Neighbours per block.
 pub const BLOCK: usize = 64;
 
-/// The fields of one particle that a pair term reads.
+/// The fields of one particle that a pair term reads, packed together so that
+/// gathering a neighbour reads one short run of memory.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PairParticle {
     pub position: Vector2<f64>,
@@ -41,67 +41,6 @@ pub struct PairParticle {
     pub internal_energy: f64,
     /// The conductivity coefficient alpha_i (read by the conductivity only).
     pub conduction: f64,
-}
-
-/// The per-particle arrays the pair terms read: views of the particle store,
-/// the predicted velocities and energies and the switches, with 1/h and
-/// 1/rho^2 taken once per particle.
-#[derive(Debug, Clone, Copy)]
-pub struct PairFields<'a> {
-    pub position: &'a [Vector2<f64>],
-    /// The velocities the viscosity sees (the predicted ones, SPEC.md section 5).
-    pub velocity: &'a [Vector2<f64>],
-    pub mass: &'a [f64],
-    pub h: &'a [f64],
-    pub inv_h: &'a [f64],
-    pub sound_speed: &'a [f64],
-    pub density: &'a [f64],
-    pub pressure: &'a [f64],
-    pub inv_rho2: &'a [f64],
-    /// The viscosity factors f_j; empty when the viscosity is not switched (0 is read).
-    pub switch: &'a [f64],
-    /// The specific internal energies; empty without conductivity (0 is read).
-    pub internal_energy: &'a [f64],
-    /// The conductivity coefficients alpha_j; empty when every particle has
-    /// `constant_conduction`.
-    pub conduction: &'a [f64],
-    pub constant_conduction: f64,
-}
-
-impl PairFields<'_> {
-    /// Panics unless every index of `block` is below the length of every
-    /// column (the empty optional ones aside), so that the gathers of the
-    /// block need no check of their own.
-    #[inline]
-    fn check_indices(&self, block: &[u32]) {
-        let n = self.position.len();
-        let required = [self.mass, self.h, self.inv_h, self.sound_speed, self.density, self.pressure, self.inv_rho2];
-        let optional = [self.switch, self.internal_energy, self.conduction];
-        let columns_fit = self.velocity.len() >= n
-            && required.iter().all(|c| c.len() >= n)
-            && optional.iter().all(|c| c.is_empty() || c.len() >= n);
-        let largest = block.iter().copied().max().map_or(0, |j| j as usize + 1);
-        assert!(columns_fit && largest <= n, "neighbour index beyond the particle arrays");
-    }
-
-    /// The fields of particle j.
-    #[inline]
-    pub fn get(&self, j: usize) -> PairParticle {
-        PairParticle {
-            position: self.position[j],
-            velocity: self.velocity[j],
-            mass: self.mass[j],
-            h: self.h[j],
-            inv_h: self.inv_h[j],
-            sound_speed: self.sound_speed[j],
-            density: self.density[j],
-            pressure: self.pressure[j],
-            inv_rho2: self.inv_rho2[j],
-            switch: self.switch.get(j).copied().unwrap_or(0.0),
-            internal_energy: self.internal_energy.get(j).copied().unwrap_or(0.0),
-            conduction: self.conduction.get(j).copied().unwrap_or(self.constant_conduction),
-        }
-    }
 }
 
 /// The sums of the pair terms of one particle.
@@ -188,7 +127,7 @@ impl NeighbourBlock {
         &mut self,
         centre: &PairParticle,
         neighbours: &[u32],
-        particles: &PairFields<'_>,
+        particles: &[PairParticle],
         domain: &Domain,
         model: &PairModel<K, S, V>,
         sums: &mut PairSums,
@@ -220,7 +159,7 @@ impl NeighbourBlock {
         &mut self,
         centre: &PairParticle,
         neighbours: &[u32],
-        particles: &PairFields<'_>,
+        particles: &[PairParticle],
         domain: &Domain,
         model: &PairModel<K, S, V>,
         sums: &mut PairSums,
@@ -239,49 +178,35 @@ impl NeighbourBlock {
         }
     }
 
-    /// Copies the fields of the neighbours in `block`, field by field (the
-    /// viscosity factors only when the viscosity is switched, the internal
-    /// energies and conductivity coefficients only when `CONDUCT`).
+    /// Copies the fields of the neighbours in `block` (the internal energies and
+    /// conductivity coefficients only when `CONDUCT`).
     fn gather<const CONDUCT: bool>(
         &mut self,
         centre: &PairParticle,
         block: &[u32],
-        particles: &PairFields<'_>,
+        particles: &[PairParticle],
         domain: &Domain,
     ) {
-        let block = &block[..block.len().min(BLOCK)];
         self.len = block.len();
-        let f = particles;
-        f.check_indices(block);
-        // A local copy, so that the domain's fields stay in registers across the loop.
-        let domain = *domain;
-        for (k, &j) in block.iter().enumerate() {
-            let j = j as usize;
-            // SAFETY: `check_indices` found every j of the block below the length of every column.
-            let (position, velocity) = unsafe { (f.position.get_unchecked(j), f.velocity.get_unchecked(j)) };
-            let d = domain.separation(&centre.position, position);
-            let dv = centre.velocity - velocity;
+        for (k, &j) in block.iter().enumerate().take(BLOCK) {
+            let p = &particles[j as usize];
+            let d = domain.separation(&centre.position, &p.position);
+            let dv = centre.velocity - p.velocity;
             self.dx[k] = d.x;
             self.dy[k] = d.y;
             self.dvx[k] = dv.x;
             self.dvy[k] = dv.y;
-        }
-        gather_column(&mut self.mass, f.mass, block);
-        gather_column(&mut self.h, f.h, block);
-        gather_column(&mut self.inv_h, f.inv_h, block);
-        gather_column(&mut self.sound_speed, f.sound_speed, block);
-        gather_column(&mut self.density, f.density, block);
-        gather_column(&mut self.pressure, f.pressure, block);
-        gather_column(&mut self.inv_rho2, f.inv_rho2, block);
-        if !f.switch.is_empty() {
-            gather_column(&mut self.switch, f.switch, block);
-        }
-        if CONDUCT {
-            gather_column(&mut self.internal_energy, f.internal_energy, block);
-            if f.conduction.is_empty() {
-                self.conduction.fill(f.constant_conduction);
-            } else {
-                gather_column(&mut self.conduction, f.conduction, block);
+            self.mass[k] = p.mass;
+            self.h[k] = p.h;
+            self.inv_h[k] = p.inv_h;
+            self.sound_speed[k] = p.sound_speed;
+            self.density[k] = p.density;
+            self.pressure[k] = p.pressure;
+            self.inv_rho2[k] = p.inv_rho2;
+            self.switch[k] = p.switch;
+            if CONDUCT {
+                self.internal_energy[k] = p.internal_energy;
+                self.conduction[k] = p.conduction;
             }
         }
     }
@@ -402,16 +327,6 @@ impl NeighbourBlock {
     }
 }
 
-/// `column[j]` of every j in `block`, in order, into `into`; `block` must
-/// have passed [`PairFields::check_indices`] for a `column` of its fields.
-#[inline(always)]
-fn gather_column(into: &mut [f64; BLOCK], column: &[f64], block: &[u32]) {
-    for (value, &j) in into.iter_mut().zip(block) {
-        // SAFETY: `check_indices` found every j of the block below the column's length.
-        *value = unsafe { *column.get_unchecked(j as usize) };
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -423,55 +338,6 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     type Model = PairModel<SceneKernel, StandardSph, SwitchedViscosity<MonaghanViscosity>>;
-
-    /// The particles' fields as the arrays [`PairFields`] views.
-    struct Columns {
-        position: Vec<Vector2<f64>>,
-        velocity: Vec<Vector2<f64>>,
-        scalars: [Vec<f64>; 10],
-    }
-
-    impl Columns {
-        fn of(particles: &[PairParticle]) -> Self {
-            let column = |f: fn(&PairParticle) -> f64| particles.iter().map(f).collect();
-            Columns {
-                position: particles.iter().map(|p| p.position).collect(),
-                velocity: particles.iter().map(|p| p.velocity).collect(),
-                scalars: [
-                    column(|p| p.mass),
-                    column(|p| p.h),
-                    column(|p| p.inv_h),
-                    column(|p| p.sound_speed),
-                    column(|p| p.density),
-                    column(|p| p.pressure),
-                    column(|p| p.inv_rho2),
-                    column(|p| p.switch),
-                    column(|p| p.internal_energy),
-                    column(|p| p.conduction),
-                ],
-            }
-        }
-
-        fn fields(&self) -> PairFields<'_> {
-            let [mass, h, inv_h, sound_speed, density, pressure, inv_rho2, switch, internal_energy, conduction] =
-                &self.scalars;
-            PairFields {
-                position: &self.position,
-                velocity: &self.velocity,
-                mass,
-                h,
-                inv_h,
-                sound_speed,
-                density,
-                pressure,
-                inv_rho2,
-                switch,
-                internal_energy,
-                conduction,
-                constant_conduction: 0.0,
-            }
-        }
-    }
 
     fn random_particle(rng: &mut ChaCha8Rng) -> PairParticle {
         let h = rng.random_range(0.5..2.0);
@@ -527,9 +393,8 @@ mod tests {
         let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
         let centre = random_particle(&mut rng);
         let (mut baseline, mut avx2) = (NeighbourBlock::default(), NeighbourBlock::default());
-        let columns = Columns::of(&particles);
-        baseline.gather::<true>(&centre, &neighbours, &columns.fields(), &domain);
-        avx2.gather::<true>(&centre, &neighbours, &columns.fields(), &domain);
+        baseline.gather::<true>(&centre, &neighbours, &particles, &domain);
+        avx2.gather::<true>(&centre, &neighbours, &particles, &domain);
         baseline.evaluate::<_, _, _, IdealGas, true, GRAD_H>(&centre, &model(kernel, GRAD_H));
         // SAFETY: the caller checked AVX2 support.
         unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas, true, GRAD_H>(&centre, &model(kernel, GRAD_H)) };
@@ -555,11 +420,9 @@ mod tests {
         }
         let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
         let model = model(SceneKernel::WendlandC2, false);
-        let columns = Columns::of(&particles);
         let gained = |i: usize, j: usize| {
             let (mut block, mut sums) = (NeighbourBlock::default(), PairSums::default());
-            let fields = columns.fields();
-            block.accumulate::<_, _, _, IdealGas>(&particles[i], &[j as u32], &fields, &domain, &model, &mut sums);
+            block.accumulate::<_, _, _, IdealGas>(&particles[i], &[j as u32], &particles, &domain, &model, &mut sums);
             particles[i].mass * sums.energy_rate
         };
         let mut exchanged = 0;
@@ -586,8 +449,7 @@ mod tests {
             let mut block = NeighbourBlock::default();
             let mut sums = PairSums::default();
             let model = model(SceneKernel::WendlandC4, grad_h);
-            let columns = Columns::of(&[centre]);
-            block.accumulate::<_, _, _, IdealGas>(&centre, &[0], &columns.fields(), &domain, &model, &mut sums);
+            block.accumulate::<_, _, _, IdealGas>(&centre, &[0], &[centre], &domain, &model, &mut sums);
             assert_eq!((sums.acceleration, sums.energy_rate, sums.max_mu), (Vector2::zeros(), 0.0, 0.0));
         }
     }

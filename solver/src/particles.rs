@@ -73,106 +73,33 @@ impl Particles {
         self.position.is_empty()
     }
 
-    /// Reorders every field so that new index k holds old index `order[k]`,
-    /// in place, one cycle of the permutation at a time and every field
-    /// along it, so that no second copy of a field is needed and particles
-    /// that keep their place cost one comparison. `scratch` is reused between
-    /// calls so the step does not allocate.
+    /// Reorders every field so that new index k holds old index `order[k]`.
+    /// `scratch` is reused between calls so the step does not allocate.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
-        let done = &mut scratch.done;
-        done.clear();
-        done.resize(order.len(), false);
-        for start in 0..order.len() {
-            if done[start] || order[start] as usize == start {
-                continue;
-            }
-            let first = self.record(start);
-            let mut k = start;
-            loop {
-                done[k] = true;
-                let source = order[k] as usize;
-                if source == start {
-                    self.set_record(k, first);
-                    break;
-                }
-                let moved = self.record(source);
-                self.set_record(k, moved);
-                k = source;
-            }
-        }
-    }
-
-    /// Every field of particle k (the pattern names every field, so a new
-    /// field must be added here and to [`Self::set_record`]).
-    #[inline]
-    fn record(&self, k: usize) -> Record {
-        let Particles {
-            id,
-            position,
-            velocity,
-            acceleration,
-            mass,
-            h,
-            density,
-            pressure,
-            sound_speed,
-            internal_energy,
-            internal_energy_rate,
-            neighbour_count,
-            max_mu,
-            omega,
-        } = self;
-        Record {
-            id: id[k],
-            vectors: [position[k], velocity[k], acceleration[k]],
-            scalars: [
-                mass[k],
-                h[k],
-                density[k],
-                pressure[k],
-                sound_speed[k],
-                internal_energy[k],
-                internal_energy_rate[k],
-                max_mu[k],
-                omega[k],
-            ],
-            neighbour_count: neighbour_count[k],
-        }
-    }
-
-    /// Sets every field of particle k.
-    #[inline]
-    fn set_record(&mut self, k: usize, r: Record) {
-        self.id[k] = r.id;
-        [self.position[k], self.velocity[k], self.acceleration[k]] = r.vectors;
-        [
-            self.mass[k],
-            self.h[k],
-            self.density[k],
-            self.pressure[k],
-            self.sound_speed[k],
-            self.internal_energy[k],
-            self.internal_energy_rate[k],
-            self.max_mu[k],
-            self.omega[k],
-        ] = r.scalars;
-        self.neighbour_count[k] = r.neighbour_count;
+        permute_field(&mut self.id, order, &mut scratch.u64s);
+        permute_field(&mut self.position, order, &mut scratch.vectors);
+        permute_field(&mut self.velocity, order, &mut scratch.vectors);
+        permute_field(&mut self.acceleration, order, &mut scratch.vectors);
+        permute_field(&mut self.mass, order, &mut scratch.floats);
+        permute_field(&mut self.h, order, &mut scratch.floats);
+        permute_field(&mut self.density, order, &mut scratch.floats);
+        permute_field(&mut self.pressure, order, &mut scratch.floats);
+        permute_field(&mut self.sound_speed, order, &mut scratch.floats);
+        permute_field(&mut self.internal_energy, order, &mut scratch.floats);
+        permute_field(&mut self.internal_energy_rate, order, &mut scratch.floats);
+        permute_field(&mut self.neighbour_count, order, &mut scratch.u32s);
+        permute_field(&mut self.max_mu, order, &mut scratch.floats);
+        permute_field(&mut self.omega, order, &mut scratch.floats);
     }
 }
 
-/// Every field of one particle, as [`Particles::permute`] moves it.
-#[derive(Debug, Clone, Copy)]
-struct Record {
-    id: u64,
-    vectors: [Vector2<f64>; 3],
-    scalars: [f64; 9],
-    neighbour_count: u32,
-}
-
-/// Reusable buffer for [`Particles::permute`]: which places a cycle has filled.
+/// Reusable buffers for [`Particles::permute`].
 #[derive(Debug, Default)]
 pub struct PermuteScratch {
-    done: Vec<bool>,
+    u64s: Vec<u64>,
+    u32s: Vec<u32>,
+    floats: Vec<f64>,
+    vectors: Vec<Vector2<f64>>,
 }
 
 /// Reorders each of `fields` that holds one value per particle so that new index
@@ -186,55 +113,8 @@ pub fn permute_per_particle<'a>(fields: impl IntoIterator<Item = &'a mut Vec<f64
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The in-place permutation gives every field as a gather by `order` would.
-    #[test]
-    fn permute_moves_every_field_with_its_particle() {
-        let n = 40;
-        let value = |i: usize, field: usize| (i * 31 + field) as f64;
-        let vector = |i: usize, field: usize| Vector2::new(value(i, field), -value(i, field));
-        let mut particles = Particles::new(
-            (0..n).map(|i| vector(i, 0)).collect(),
-            (0..n).map(|i| vector(i, 1)).collect(),
-            (0..n).map(|i| value(i, 2)).collect(),
-            (0..n).map(|i| value(i, 3)).collect(),
-            (0..n).map(|i| value(i, 4)).collect(),
-        );
-        particles.acceleration = (0..n).map(|i| vector(i, 5)).collect();
-        for (field, values) in [
-            &mut particles.density,
-            &mut particles.pressure,
-            &mut particles.sound_speed,
-            &mut particles.internal_energy_rate,
-            &mut particles.max_mu,
-            &mut particles.omega,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            *values = (0..n).map(|i| value(i, 6 + field)).collect();
-        }
-        particles.neighbour_count = (0..n as u32).map(|i| 3 * i).collect();
-        // Fixed points, a long cycle and short ones.
-        let order: Vec<u32> = (0..n as u32).map(|k| if k % 5 == 0 { k } else { (k * 7) % n as u32 }).collect();
-        let mut sorted = order.clone();
-        sorted.sort_unstable();
-        sorted.dedup();
-        assert_eq!(sorted.len(), n, "the test order must be a permutation");
-        let gathered = {
-            let mut expected = particles.clone();
-            let p = &particles;
-            let gather = |k: usize| p.record(order[k] as usize);
-            for k in 0..n {
-                expected.set_record(k, gather(k));
-            }
-            expected
-        };
-        particles.permute(&order, &mut PermuteScratch::default());
-        assert_eq!(particles, gathered);
-        assert_eq!(particles.id[1], 7);
-    }
+fn permute_field<T: Copy>(field: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
+    scratch.clear();
+    scratch.extend(order.iter().map(|&k| field[k as usize]));
+    std::mem::swap(field, scratch);
 }

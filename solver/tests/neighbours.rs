@@ -112,7 +112,7 @@ fn relisting_changed_particles_equals_a_full_build() {
             changed.sort_unstable();
             changed.dedup();
             relisted.relist_own(&changed, &grid, &position, &h, SUPPORT);
-            relisted.build_extra(&position, &h, SUPPORT, &domain);
+            relisted.build_extra(&h, SUPPORT);
             let mut full = NeighbourLists::default();
             full.build(&grid, &position, &h, SUPPORT);
             for i in 0..position.len() {

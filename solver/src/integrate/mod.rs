@@ -16,11 +16,12 @@ mod block;
 use crate::active::Active;
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
-use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel, PairReciprocals};
+use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel};
 use crate::io::output::Checkpoint;
 use crate::kernel::{with_shape, Kernel};
 use crate::neighbour_tree::NeighbourTree;
 use crate::neighbours::{NeighbourGrid, NeighbourLists};
+use crate::pair_block::PairParticle;
 use crate::particles::{Particles, PermuteScratch};
 use crate::potential::ExternalPotential;
 use crate::scheme::conductivity_switch::{compute_conduction_coefficients, ConductionCoefficients, SwitchInputs};
@@ -130,8 +131,8 @@ pub struct Simulation<K, S, V, E, P> {
     /// current order (switched conductivity only).
     conduction: ConductionCoefficients,
     predicted_energy: Vec<f64>,
-    /// The force loop's 1/h and 1/rho^2 (`crate::hydro::compute_forces`).
-    pair_reciprocals: PairReciprocals,
+    /// The force loop's packed particle fields (`crate::hydro::compute_forces`).
+    pair_particles: Vec<PairParticle>,
     /// The particles' steps within the current block (individual time steps only).
     timeline: Option<block::Timeline>,
 }
@@ -155,14 +156,7 @@ where
     ) -> Result<Self, RunError> {
         let mut sim = Self::unstarted(particles, domain, model, smoothing, stepping, time, true)?;
         sim.update_neighbours()?;
-        compute_density(
-            &mut sim.particles,
-            &sim.lists,
-            &sim.domain,
-            sim.model.kernel,
-            sim.smoothing.from_density(),
-            Active::All,
-        );
+        compute_density(&mut sim.particles, &sim.lists, sim.model.kernel, sim.smoothing.from_density(), Active::All);
         sim.apply_internal_energy(Active::All);
         sim.predicted_velocity.clone_from(&sim.particles.velocity);
         sim.predicted_energy.clone_from(&sim.particles.internal_energy);
@@ -261,7 +255,7 @@ where
             viscosity_factors: ViscosityFactors::default(),
             conduction: ConductionCoefficients::default(),
             predicted_energy: Vec::new(),
-            pair_reciprocals: PairReciprocals::default(),
+            pair_particles: Vec::new(),
             timeline: None,
         };
         for p in sim.particles.position.iter_mut() {
@@ -434,14 +428,7 @@ where
             Some(indices) if indices.len() < n => Active::Only(indices),
             _ => Active::All,
         };
-        compute_density(
-            &mut self.particles,
-            &self.lists,
-            &self.domain,
-            self.model.kernel,
-            self.smoothing.from_density(),
-            active,
-        );
+        compute_density(&mut self.particles, &self.lists, self.model.kernel, self.smoothing.from_density(), active);
 
         let p = &self.particles;
         let timeline = &self.timeline;
@@ -477,7 +464,6 @@ where
                 p,
                 &self.predicted_energy,
                 &self.lists,
-                &self.domain,
                 self.model.kernel,
                 self.model.eos,
                 active,
@@ -524,7 +510,7 @@ where
             &self.viscosity_factors.factor,
             &self.predicted_energy,
             &self.conduction.alpha,
-            &mut self.pair_reciprocals,
+            &mut self.pair_particles,
             &self.lists,
             &self.domain,
             &self.model,
@@ -589,7 +575,7 @@ where
             )?;
             self.check_periodic_reach()?;
             self.lists.build_own(&self.grid, &self.particles.position, &self.particles.h, support);
-            self.lists.build_extra(&self.particles.position, &self.particles.h, support, &self.domain);
+            self.lists.build_extra(&self.particles.h, support);
             return Ok(());
         }
         self.lists.build_own(&self.grid, &self.particles.position, &self.particles.h, support);
@@ -607,7 +593,7 @@ where
         if !outside.is_empty() {
             self.lists.relist_own(&outside, &self.grid, &self.particles.position, &self.particles.h, support);
         }
-        self.lists.build_extra(&self.particles.position, &self.particles.h, support, &self.domain);
+        self.lists.build_extra(&self.particles.h, support);
         Ok(())
     }
 

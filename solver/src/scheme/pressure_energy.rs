@@ -22,7 +22,6 @@
 
 use super::Scheme;
 use crate::active::{evaluate, Active};
-use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::kernel::{with_shape, Kernel};
 use crate::neighbours::NeighbourLists;
@@ -60,21 +59,20 @@ pub fn compute_smoothed_pressure<K: Kernel, E: EquationOfState>(
     particles: &mut Particles,
     internal_energy: &[f64],
     lists: &NeighbourLists,
-    domain: &Domain,
     kernel: K,
     eos: E,
     active: Active<'_>,
 ) {
-    let Particles { position, mass, h, pressure, .. } = particles;
-    let (position, mass, h) = (&*position, &*mass, &*h);
+    let Particles { mass, h, pressure, .. } = particles;
+    let (mass, h) = (&*mass, &*h);
     let sum = |i: usize| {
+        let (own, r2) = lists.own_with_r2(i);
         let inv_h = 1.0 / h[i];
         with_shape!(kernel, |shape| {
             let mut sum = 0.0;
-            for &j in lists.own(i) {
+            for (&j, &r2) in own.iter().zip(r2) {
                 let j = j as usize;
-                let r = domain.separation(&position[i], &position[j]).norm();
-                sum += mass[j] * eos.pressure(1.0, internal_energy[j]) * shape.w_inv(r, inv_h);
+                sum += mass[j] * eos.pressure(1.0, internal_energy[j]) * shape.w_inv(r2.sqrt(), inv_h);
             }
             sum
         })
