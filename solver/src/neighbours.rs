@@ -12,6 +12,8 @@
 //! count use it) and the *extra* list S h_i <= r_ij < S h_j (the symmetric force
 //! needs it when a neighbour's kernel is wider). The own lists keep each entry's
 //! r_ij^2, which the density sum reads instead of measuring the pair again.
+//! The particles of a cell whose smoothing lengths are nearly equal share one
+//! search of the grid, which gives each the list its own search would.
 //!
 //! Periodic axes wrap cell indices; open axes cover the particles' bounding box and
 //! clamp cell coordinates to it. Clamping is monotone, so a query still visits every
@@ -62,15 +64,15 @@ impl Axis {
         self.raw_cell(x).clamp(0, self.cells as i64 - 1) as usize
     }
 
-    /// The cells within [x - radius, x + radius], each at most once, as up to two
+    /// The cells within [lo - radius, hi + radius], each at most once, as up to two
     /// contiguous index ranges `(first, end, shift)`: a periodic range may wrap
     /// around, and `shift` is the periodic image offset to add to the positions
     /// of the particles in it (0 on open axes). `None` marks a range that covers
     /// the whole axis, where the minimum image must be taken per pair.
     #[inline]
-    fn ranges(&self, x: f64, radius: f64) -> [(usize, usize, Option<f64>); 2] {
-        let lo = self.raw_cell(x - radius);
-        let hi = self.raw_cell(x + radius);
+    fn ranges(&self, lo: f64, hi: f64, radius: f64) -> [(usize, usize, Option<f64>); 2] {
+        let lo = self.raw_cell(lo - radius);
+        let hi = self.raw_cell(hi + radius);
         let n = self.cells as i64;
         const EMPTY: (usize, usize, Option<f64>) = (0, 0, Some(0.0));
         if self.periodic {
@@ -93,12 +95,12 @@ impl Axis {
         }
     }
 
-    /// Distance from x to the cell interval [origin + c w, origin + (c + 1) w) shifted
-    /// by `shift` (0 when x is inside).
+    /// Distance from [lo, hi] to the cell interval [origin + c w, origin + (c + 1) w)
+    /// shifted by `shift` (0 when they overlap).
     #[inline]
-    fn gap(&self, x: f64, cell: usize, shift: f64) -> f64 {
-        let lo = self.origin + cell as f64 * self.width + shift;
-        (lo - x).max(x - (lo + self.width)).max(0.0)
+    fn gap(&self, lo: f64, hi: f64, cell: usize, shift: f64) -> f64 {
+        let start = self.origin + cell as f64 * self.width + shift;
+        (start - hi).max(lo - (start + self.width)).max(0.0)
     }
 }
 
@@ -228,27 +230,29 @@ impl NeighbourGrid {
         axes
     }
 
-    /// Calls `run(start, end, image)` for every run `start..end` of sorted
-    /// particles that can lie within `radius` of x: the cells of each row that
-    /// the circle reaches. `image` is x moved by the run's periodic image offset,
-    /// so that `image - x_j` is the separation; `None` when the run spans a whole
+    /// Calls `run(start, end, shift)` for every run `start..end` of sorted
+    /// particles that can lie within `radius` of a point of the box [lo, hi]:
+    /// the cells of each row that the box's reach touches. `shift` is the run's
+    /// periodic image offset, so that [`image`]`(x, shift) - x_j` is the
+    /// separation of a point x of the box; `None` when the run spans a whole
     /// periodic axis and the minimum image must be taken per pair.
     #[inline]
     fn for_each_candidate_run(
         &self,
-        x: &Vector2<f64>,
+        lo: &Vector2<f64>,
+        hi: &Vector2<f64>,
         radius: f64,
         mut run: impl FnMut(usize, usize, Option<Vector2<f64>>),
     ) {
         let [ax, ay] = self.axes;
         let r2max = radius * radius;
-        for (ylo, yhi, y_shift) in ay.ranges(x.y, radius) {
+        for (ylo, yhi, y_shift) in ay.ranges(lo.y, hi.y, radius) {
             for cy in ylo..yhi {
-                // Only the part of the row within the circle: x half-width sqrt(R^2 - dy^2).
+                // Only the part of the row within reach: x half-width sqrt(R^2 - dy^2).
                 // Edge rows of an open axis also hold the clamped outliers: no pruning.
                 let edge_row = !ay.periodic && (cy == 0 || cy + 1 == ay.cells);
                 let dy = match y_shift {
-                    Some(shift) if !edge_row => ay.gap(x.y, cy, shift),
+                    Some(shift) if !edge_row => ay.gap(lo.y, hi.y, cy, shift),
                     _ => 0.0,
                 };
                 if dy >= radius {
@@ -256,17 +260,17 @@ impl NeighbourGrid {
                 }
                 let half_width = (r2max - dy * dy).sqrt();
                 let row = cy * ax.cells;
-                for (xlo, xhi, x_shift) in ax.ranges(x.x, half_width) {
+                for (xlo, xhi, x_shift) in ax.ranges(lo.x, hi.x, half_width) {
                     if xlo == xhi {
                         continue;
                     }
                     let start = self.cell_start[row + xlo] as usize;
                     let end = self.cell_start[row + xhi] as usize;
-                    let image = match (x_shift, y_shift) {
-                        (Some(sx), Some(sy)) => Some(Vector2::new(x.x - sx, x.y - sy)),
+                    let shift = match (x_shift, y_shift) {
+                        (Some(sx), Some(sy)) => Some(Vector2::new(sx, sy)),
                         _ => None,
                     };
-                    run(start, end, image);
+                    run(start, end, shift);
                 }
             }
         }
@@ -285,10 +289,10 @@ impl NeighbourGrid {
     ) {
         let domain = self.domain.as_ref().expect("grid queried before build");
         let r2max = radius * radius;
-        self.for_each_candidate_run(x, radius, |start, end, image| {
+        self.for_each_candidate_run(x, x, radius, |start, end, shift| {
             for (j, pj) in positions[start..end].iter().enumerate() {
-                let d = match image {
-                    Some(image) => image - pj,
+                let d = match shift {
+                    Some(shift) => image(x, &shift) - pj,
                     None => domain.separation(x, pj),
                 };
                 let r2 = d.norm_squared();
@@ -312,10 +316,71 @@ impl NeighbourGrid {
     ) {
         let domain = self.domain.as_ref().expect("grid queried before build");
         let r2max = radius * radius;
-        self.for_each_candidate_run(x, radius, |start, end, image| match image {
-            Some(image) => append_inside(positions, start..end, r2max, |pj| image - pj, indices, r2),
+        self.for_each_candidate_run(x, x, radius, |start, end, shift| match shift {
+            Some(shift) => {
+                let image = image(x, &shift);
+                append_inside(positions, start..end, r2max, |pj| image - pj, indices, r2)
+            }
             None => append_inside(positions, start..end, r2max, |pj| domain.separation(x, pj), indices, r2),
         });
+    }
+
+    /// The own lists of the sorted particles `particles`, appended to
+    /// `indices` and `r2` with the end of each list pushed to `ends`: the same
+    /// lists as [`Self::collect_within`] with radius `support h_i` gives each.
+    /// The particles of a cell share one search for the cell's extent and
+    /// widest radius, and each then tests only its candidates. A cell whose
+    /// radii spread wider than [`SHARED_SEARCH_SPREAD`], or whose search would
+    /// span a whole periodic axis, lists its particles one by one.
+    #[allow(clippy::too_many_arguments)]
+    pub fn collect_cell_lists(
+        &self,
+        particles: std::ops::Range<usize>,
+        positions: &[Vector2<f64>],
+        h: &[f64],
+        support: f64,
+        indices: &mut Vec<u32>,
+        r2: &mut Vec<f64>,
+        ends: &mut Vec<u32>,
+    ) {
+        let [ax, ay] = self.axes;
+        let mut runs = Vec::new();
+        let mut first = particles.start;
+        while first < particles.end {
+            let p = &positions[first];
+            let cell = ay.cell(p.y) * ax.cells + ax.cell(p.x);
+            let group = first..(self.cell_start[cell + 1] as usize).min(particles.end);
+            first = group.end;
+            let (mut lo, mut hi) = (positions[group.start], positions[group.start]);
+            let (mut widest, mut narrowest) = (0.0f64, f64::INFINITY);
+            for i in group.clone() {
+                lo = lo.inf(&positions[i]);
+                hi = hi.sup(&positions[i]);
+                widest = widest.max(h[i]);
+                narrowest = narrowest.min(h[i]);
+            }
+            runs.clear();
+            if widest <= SHARED_SEARCH_SPREAD * narrowest {
+                self.for_each_candidate_run(&lo, &hi, support * widest, |start, end, shift| {
+                    runs.push((start, end, shift))
+                });
+            }
+            if runs.is_empty() || runs.iter().any(|&(_, _, shift)| shift.is_none()) {
+                for i in group {
+                    self.collect_within(&positions[i], support * h[i], positions, indices, r2);
+                    ends.push(indices.len() as u32);
+                }
+                continue;
+            }
+            for i in group {
+                let (x, reach) = (&positions[i], support * h[i]);
+                for &(start, end, shift) in &runs {
+                    let image = image(x, &shift.expect("checked above"));
+                    append_inside(positions, start..end, reach * reach, |pj| image - pj, indices, r2);
+                }
+                ends.push(indices.len() as u32);
+            }
+        }
     }
 
     /// Number of particles with |x - x_j| < radius.
@@ -324,6 +389,18 @@ impl NeighbourGrid {
         self.for_each_within(x, radius, positions, |_, _, _| n += 1);
         n
     }
+}
+
+/// The widest smoothing length of a grid cell, over its narrowest, up to which
+/// the cell's particles share one search ([`NeighbourGrid::collect_cell_lists`]):
+/// a wider spread would give the narrow ones too many candidates to test.
+const SHARED_SEARCH_SPREAD: f64 = 1.25;
+
+/// x moved by a run's periodic image offset, component by component as the
+/// separations `image - x_j` of every query take it.
+#[inline]
+fn image(x: &Vector2<f64>, shift: &Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(x.x - shift.x, x.y - shift.y)
 }
 
 /// Appends the candidates `run` of `positions` with r_ij^2 < `r2max` to
@@ -436,17 +513,20 @@ impl ChunkLists {
         self.start.push(0);
         self.own.clear();
         self.r2.clear();
+        let Some(old) = old else {
+            grid.collect_cell_lists(particles, positions, h, support, &mut self.own, &mut self.r2, &mut self.start);
+            return;
+        };
         let mut relist = relist.iter().peekable();
         let first = particles.start;
         for i in particles {
-            match old {
-                Some(old) if relist.next_if_eq(&&i).is_none() => {
-                    let k = i - first;
-                    let entries = old.start[k] as usize..old.start[k + 1] as usize;
-                    self.own.extend_from_slice(&old.own[entries.clone()]);
-                    self.r2.extend_from_slice(&old.r2[entries]);
-                }
-                _ => grid.collect_within(&positions[i], support * h[i], positions, &mut self.own, &mut self.r2),
+            if relist.next_if_eq(&&i).is_some() {
+                grid.collect_within(&positions[i], support * h[i], positions, &mut self.own, &mut self.r2);
+            } else {
+                let k = i - first;
+                let entries = old.start[k] as usize..old.start[k + 1] as usize;
+                self.own.extend_from_slice(&old.own[entries.clone()]);
+                self.r2.extend_from_slice(&old.r2[entries]);
             }
             self.start.push(self.own.len() as u32);
         }

@@ -1,4 +1,5 @@
-//! The grid's pair sets equal brute-force O(N^2) pair sets exactly.
+//! The grid's pair sets equal brute-force O(N^2) pair sets exactly, and the
+//! own lists equal one search per particle in order and in every bit of r_ij^2.
 
 use feather::domain::Domain;
 use feather::neighbour_tree::NeighbourTree;
@@ -37,6 +38,12 @@ fn check(domain: Domain, mut position: Vec<Vector2<f64>>, mut h: Vec<f64>) {
         let got_all_set: BTreeSet<usize> = got_all.iter().copied().collect();
         assert_eq!(got_all_set.len(), got_all.len(), "duplicate in list of {i}");
         assert_eq!(got_all_set, all, "symmetric list of particle {i}");
+        let (mut alone, mut alone_r2) = (Vec::new(), Vec::new());
+        grid.collect_within(&position[i], SUPPORT * h[i], &position, &mut alone, &mut alone_r2);
+        let (listed, listed_r2) = lists.own_with_r2(i);
+        assert_eq!(listed, &alone[..], "own list of {i} against its own search");
+        let bits = |r2: &[f64]| r2.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(listed_r2), bits(&alone_r2), "r^2 of the own list of {i}");
     }
 }
 
@@ -44,12 +51,13 @@ fn particles(
     n: std::ops::Range<usize>,
     lo: f64,
     hi: f64,
+    hmin: f64,
     hmax: f64,
 ) -> impl Strategy<Value = (Vec<Vector2<f64>>, Vec<f64>)> {
     n.prop_flat_map(move |n| {
         (
             prop::collection::vec((lo..hi, lo..hi).prop_map(|(x, y)| Vector2::new(x, y)), n),
-            prop::collection::vec(0.005..hmax, n),
+            prop::collection::vec(hmin..hmax, n),
         )
     })
 }
@@ -58,12 +66,12 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
-    fn periodic_box_matches_brute_force((pos, h) in particles(1..400, 0.0, 1.0, 0.12)) {
+    fn periodic_box_matches_brute_force((pos, h) in particles(1..400, 0.0, 1.0, 0.005, 0.12)) {
         check(Domain::periodic_box([0.0, 0.0], [1.0, 1.0]), pos, h);
     }
 
     #[test]
-    fn open_domain_matches_brute_force((pos, h) in particles(1..400, -3.0, 3.0, 0.6)) {
+    fn open_domain_matches_brute_force((pos, h) in particles(1..400, -3.0, 3.0, 0.005, 0.6)) {
         check(Domain::open_box([-10.0, -10.0], [10.0, 10.0]), pos, h);
     }
 
@@ -71,7 +79,7 @@ proptest! {
     /// clamp outliers into the edge cells.
     #[test]
     fn open_domain_with_outliers_matches_brute_force(
-        (mut pos, mut h) in particles(100..300, -1.0, 1.0, 0.1),
+        (mut pos, mut h) in particles(100..300, -1.0, 1.0, 0.005, 0.1),
         far in prop::collection::vec((-1e4..1e4f64, -1e4..1e4f64, 0.01..50.0f64), 1..6),
     ) {
         for (x, y, hf) in far {
@@ -83,8 +91,18 @@ proptest! {
 
     /// A slab: periodic in y only.
     #[test]
-    fn slab_matches_brute_force((pos, h) in particles(1..300, 0.0, 1.0, 0.1)) {
+    fn slab_matches_brute_force((pos, h) in particles(1..300, 0.0, 1.0, 0.005, 0.1)) {
         let domain = Domain { min: [0.0, 0.0], max: [1.0, 1.0], periodic: [false, true] };
+        check(domain, pos, h);
+    }
+
+    /// Nearly equal h: the particles of a cell share one search.
+    #[test]
+    fn shared_cell_searches_match_brute_force(
+        (pos, h) in particles(1..1500, 0.0, 1.0, 0.02, 0.024),
+        periodic in (any::<bool>(), any::<bool>()),
+    ) {
+        let domain = Domain { min: [0.0, 0.0], max: [1.0, 1.0], periodic: [periodic.0, periodic.1] };
         check(domain, pos, h);
     }
 }
@@ -96,7 +114,8 @@ proptest! {
 fn relisting_changed_particles_equals_a_full_build() {
     let domain = Domain::periodic_box([0.0, 0.0], [1.0, 1.0]);
     let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(16));
-    let strategy = (particles(1000..1400, 0.0, 1.0, 0.05), prop::collection::vec((0..1000usize, 0.2..3.0f64), 1..40));
+    let strategy =
+        (particles(1000..1400, 0.0, 1.0, 0.005, 0.05), prop::collection::vec((0..1000usize, 0.2..3.0f64), 1..40));
     runner
         .run(&strategy, |((position, mut h), changes)| {
             let mut grid = NeighbourGrid::default();
@@ -132,7 +151,7 @@ fn relisting_changed_particles_equals_a_full_build() {
 fn active_lists_through_the_tree_equal_a_full_build() {
     let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(24));
     let strategy = (
-        particles(600..1200, 0.0, 1.0, 0.006),
+        particles(600..1200, 0.0, 1.0, 0.005, 0.006),
         prop::collection::vec(1.0..30.0f64, 1200),
         prop::collection::vec(0..1200usize, 1..200),
         any::<bool>(),
