@@ -82,7 +82,7 @@ fn uniform_box(c: &mut Criterion) {
         {
             let mut group = group_settings(c, "force", n);
             let velocity = sim.particles.velocity.clone();
-            let mut pair_particles = Vec::new();
+            let mut reciprocals = feather::hydro::PairReciprocals::default();
             let (sph, rpsph) = (
                 box_model(SceneKernel::CubicSpline, StandardSph),
                 box_model(SceneKernel::CubicSpline, RelativePressureSph),
@@ -95,7 +95,7 @@ fn uniform_box(c: &mut Criterion) {
                         &[],
                         &[],
                         &[],
-                        &mut pair_particles,
+                        &mut reciprocals,
                         sim.lists(),
                         &sim.domain,
                         &sph,
@@ -113,7 +113,7 @@ fn uniform_box(c: &mut Criterion) {
                         &[],
                         &[],
                         &[],
-                        &mut pair_particles,
+                        &mut reciprocals,
                         sim.lists(),
                         &sim.domain,
                         &rpsph,

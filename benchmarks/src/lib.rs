@@ -227,7 +227,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
     let (mut grid, mut lists) = (NeighbourGrid::default(), NeighbourLists::default());
     let mut particles = sim.particles.clone();
     let velocity = sim.particles.velocity.clone();
-    let mut pair_particles = Vec::new();
+    let mut reciprocals = feather::hydro::PairReciprocals::default();
     let (sph, rpsph) =
         (box_model(SceneKernel::CubicSpline, StandardSph), box_model(SceneKernel::CubicSpline, RelativePressureSph));
     let mut timings = vec![
@@ -244,7 +244,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
                 &[],
                 &[],
                 &[],
-                &mut pair_particles,
+                &mut reciprocals,
                 sim.lists(),
                 &sim.domain,
                 &sph,
@@ -260,7 +260,7 @@ pub fn time_kernels(n: usize, repeats: usize) -> Vec<KernelTiming> {
                 &[],
                 &[],
                 &[],
-                &mut pair_particles,
+                &mut reciprocals,
                 sim.lists(),
                 &sim.domain,
                 &rpsph,

@@ -10,7 +10,7 @@ use crate::domain::Domain;
 use crate::eos::EquationOfState;
 use crate::kernel::{with_shape, Kernel};
 use crate::neighbours::NeighbourLists;
-use crate::pair_block::{NeighbourBlock, PairModel, PairParticle, PairSums};
+use crate::pair_block::{NeighbourBlock, PairFields, PairModel, PairSums};
 use crate::particles::Particles;
 use crate::potential::ExternalPotential;
 use crate::scheme::conductivity::Conductivity;
@@ -84,6 +84,14 @@ pub fn apply_equation_of_state<E: EquationOfState>(
     });
 }
 
+/// 1/h and 1/rho^2 of every particle, as the force loop last took them
+/// ([`compute_forces`]).
+#[derive(Debug, Clone, Default)]
+pub struct PairReciprocals {
+    inv_h: Vec<f64>,
+    inv_rho2: Vec<f64>,
+}
+
 /// Everything the force loop needs besides the particles.
 pub struct ForceModel<K, S, V, E, P> {
     pub kernel: K,
@@ -112,12 +120,12 @@ pub struct ForceModel<K, S, V, E, P> {
 /// 1/(Omega rho^2) instead (SPEC.md section 8.2, `crate::pair_block`).
 ///
 /// The pair terms are evaluated in blocks of gathered neighbours
-/// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, and the
-/// kernel and the viscosity are branch-free, so the pair loop vectorises.
-/// `pair_particles` is the buffer of the packed fields; for fewer than a
-/// quarter of the particles active, only theirs and their neighbours' are
-/// written (the others are left as they were and not read), so a substep with
-/// few active particles costs little more than their pairs.
+/// (`crate::pair_block`): 1/h and 1/rho^2 are taken once per particle, into
+/// `per_particle`, and the kernel and the viscosity are branch-free, so the
+/// pair loop vectorises. For fewer than a quarter of the particles active,
+/// only theirs and their neighbours' 1/h and 1/rho^2 are written (the others
+/// are left as they were and not read), so a substep with few active
+/// particles costs little more than their pairs.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_forces<K, S, V, E, P>(
     particles: &mut Particles,
@@ -125,7 +133,7 @@ pub fn compute_forces<K, S, V, E, P>(
     viscosity_factor: &[f64],
     internal_energy: &[f64],
     conduction_alpha: &[f64],
-    pair_particles: &mut Vec<PairParticle>,
+    per_particle: &mut PairReciprocals,
     lists: &NeighbourLists,
     domain: &Domain,
     model: &ForceModel<K, S, V, E, P>,
@@ -156,31 +164,22 @@ pub fn compute_forces<K, S, V, E, P>(
         (&*position, &*mass, &*h, &*density, &*pressure, &*sound_speed, &*omega);
     let conducts = E::EVOLVES_ENERGY && model.conductivity.is_some();
     let switched_conduction = conducts && model.conductivity.is_some_and(|c| c.switch.is_some());
-    let constant_conduction = model.conductivity.map_or(0.0, |c| c.alpha);
-    let pack = |i: usize| PairParticle {
-        position: position[i],
-        velocity: viscosity_velocity[i],
-        mass: mass[i],
-        h: h[i],
-        inv_h: 1.0 / h[i],
-        sound_speed: sound_speed[i],
-        density: density[i],
-        pressure: pressure[i],
-        inv_rho2: if S::SMOOTHED_PRESSURE {
+    let reciprocals = |i: usize| {
+        let inv_rho2 = if S::SMOOTHED_PRESSURE {
             model.eos.pressure(1.0, internal_energy[i]) / pressure[i]
         } else if grad_h {
             1.0 / (omega[i] * density[i] * density[i])
         } else {
             1.0 / (density[i] * density[i])
-        },
-        switch: if V::SWITCHED { viscosity_factor[i] } else { 0.0 },
-        internal_energy: if conducts { internal_energy[i] } else { 0.0 },
-        conduction: if switched_conduction { conduction_alpha[i] } else { constant_conduction },
+        };
+        (1.0 / h[i], inv_rho2)
     };
     let n = position.len();
+    let PairReciprocals { inv_h, inv_rho2 } = per_particle;
     match active {
         Active::Only(indices) if 4 * indices.len() < n => {
-            pair_particles.resize(n, PairParticle::default());
+            inv_h.resize(n, 0.0);
+            inv_rho2.resize(n, 0.0);
             let mut needed = vec![false; n];
             for &i in indices {
                 for j in lists.all(i) {
@@ -188,17 +187,34 @@ pub fn compute_forces<K, S, V, E, P>(
                 }
             }
             let read: Vec<usize> = needed.par_iter().enumerate().filter(|(_, &r)| r).map(|(j, _)| j).collect();
-            let packed: Vec<PairParticle> = read.par_iter().map(|&j| pack(j)).collect();
-            for (&j, p) in read.iter().zip(packed) {
-                pair_particles[j] = p;
+            let values: Vec<(f64, f64)> = read.par_iter().map(|&j| reciprocals(j)).collect();
+            for (&j, (a, b)) in read.iter().zip(values) {
+                (inv_h[j], inv_rho2[j]) = (a, b);
             }
         }
         _ => {
-            pair_particles.clear();
-            pair_particles.par_extend((0..n).into_par_iter().map(pack));
+            inv_h.resize(n, 0.0);
+            inv_rho2.resize(n, 0.0);
+            inv_h.par_iter_mut().zip(inv_rho2.par_iter_mut()).enumerate().for_each(|(i, (a, b))| {
+                (*a, *b) = reciprocals(i);
+            });
         }
     }
-    let pair_particles = &*pair_particles;
+    let fields = PairFields {
+        position,
+        velocity: viscosity_velocity,
+        mass,
+        h,
+        inv_h,
+        sound_speed,
+        density,
+        pressure,
+        inv_rho2,
+        switch: if V::SWITCHED { viscosity_factor } else { &[] },
+        internal_energy: if conducts { internal_energy } else { &[] },
+        conduction: if switched_conduction { conduction_alpha } else { &[] },
+        constant_conduction: model.conductivity.map_or(0.0, |c| c.alpha),
+    };
     let pair_model = PairModel {
         kernel: model.kernel,
         scheme: model.scheme,
@@ -207,10 +223,10 @@ pub fn compute_forces<K, S, V, E, P>(
         grad_h,
     };
     let pair_sums = |block: &mut Box<NeighbourBlock>, i: usize| {
-        let centre = pair_particles[i];
+        let centre = fields.get(i);
         let mut sums = PairSums::default();
         for neighbours in [lists.own(i), lists.extra(i)] {
-            block.accumulate::<K, S, V, E>(&centre, neighbours, pair_particles, domain, &pair_model, &mut sums);
+            block.accumulate::<K, S, V, E>(&centre, neighbours, &fields, domain, &pair_model, &mut sums);
         }
         (sums.acceleration + model.potential.acceleration(&position[i], time), sums.energy_rate, sums.max_mu)
     };

@@ -2,7 +2,8 @@
 //! neighbours gathered into contiguous arrays.
 //!
 //! A particle's neighbours are scattered in memory; their fields are first copied
-//! into one [`NeighbourBlock`] of at most [`BLOCK`] entries, and the pair terms are
+//! from the particle arrays ([`PairFields`]) into one [`NeighbourBlock`] of at
+//! most [`BLOCK`] entries, and the pair terms are
 //! then evaluated by a loop over those arrays with no index lookups and no
 //! branches, which the compiler turns into vector instructions. The terms are
 //! summed afterwards in list order, so the result is the same, bit for bit, as a
@@ -20,8 +21,7 @@ use nalgebra::Vector2;
 /// Neighbours per block.
 pub const BLOCK: usize = 64;
 
-/// The fields of one particle that a pair term reads, packed together so that
-/// gathering a neighbour reads one short run of memory.
+/// The fields of one particle that a pair term reads.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PairParticle {
     pub position: Vector2<f64>,
@@ -41,6 +41,67 @@ pub struct PairParticle {
     pub internal_energy: f64,
     /// The conductivity coefficient alpha_i (read by the conductivity only).
     pub conduction: f64,
+}
+
+/// The per-particle arrays the pair terms read: views of the particle store,
+/// the predicted velocities and energies and the switches, with 1/h and
+/// 1/rho^2 taken once per particle.
+#[derive(Debug, Clone, Copy)]
+pub struct PairFields<'a> {
+    pub position: &'a [Vector2<f64>],
+    /// The velocities the viscosity sees (the predicted ones, SPEC.md section 5).
+    pub velocity: &'a [Vector2<f64>],
+    pub mass: &'a [f64],
+    pub h: &'a [f64],
+    pub inv_h: &'a [f64],
+    pub sound_speed: &'a [f64],
+    pub density: &'a [f64],
+    pub pressure: &'a [f64],
+    pub inv_rho2: &'a [f64],
+    /// The viscosity factors f_j; empty when the viscosity is not switched (0 is read).
+    pub switch: &'a [f64],
+    /// The specific internal energies; empty without conductivity (0 is read).
+    pub internal_energy: &'a [f64],
+    /// The conductivity coefficients alpha_j; empty when every particle has
+    /// `constant_conduction`.
+    pub conduction: &'a [f64],
+    pub constant_conduction: f64,
+}
+
+impl PairFields<'_> {
+    /// Panics unless every index of `block` is below the length of every
+    /// column (the empty optional ones aside), so that the gathers of the
+    /// block need no check of their own.
+    #[inline]
+    fn check_indices(&self, block: &[u32]) {
+        let n = self.position.len();
+        let required = [self.mass, self.h, self.inv_h, self.sound_speed, self.density, self.pressure, self.inv_rho2];
+        let optional = [self.switch, self.internal_energy, self.conduction];
+        let columns_fit = self.velocity.len() >= n
+            && required.iter().all(|c| c.len() >= n)
+            && optional.iter().all(|c| c.is_empty() || c.len() >= n);
+        let largest = block.iter().copied().max().map_or(0, |j| j as usize + 1);
+        assert!(columns_fit && largest <= n, "neighbour index beyond the particle arrays");
+    }
+
+    /// The fields of particle j.
+    #[inline]
+    pub fn get(&self, j: usize) -> PairParticle {
+        PairParticle {
+            position: self.position[j],
+            velocity: self.velocity[j],
+            mass: self.mass[j],
+            h: self.h[j],
+            inv_h: self.inv_h[j],
+            sound_speed: self.sound_speed[j],
+            density: self.density[j],
+            pressure: self.pressure[j],
+            inv_rho2: self.inv_rho2[j],
+            switch: self.switch.get(j).copied().unwrap_or(0.0),
+            internal_energy: self.internal_energy.get(j).copied().unwrap_or(0.0),
+            conduction: self.conduction.get(j).copied().unwrap_or(self.constant_conduction),
+        }
+    }
 }
 
 /// The sums of the pair terms of one particle.
@@ -127,7 +188,7 @@ impl NeighbourBlock {
         &mut self,
         centre: &PairParticle,
         neighbours: &[u32],
-        particles: &[PairParticle],
+        particles: &PairFields<'_>,
         domain: &Domain,
         model: &PairModel<K, S, V>,
         sums: &mut PairSums,
@@ -159,7 +220,7 @@ impl NeighbourBlock {
         &mut self,
         centre: &PairParticle,
         neighbours: &[u32],
-        particles: &[PairParticle],
+        particles: &PairFields<'_>,
         domain: &Domain,
         model: &PairModel<K, S, V>,
         sums: &mut PairSums,
@@ -178,35 +239,51 @@ impl NeighbourBlock {
         }
     }
 
-    /// Copies the fields of the neighbours in `block` (the internal energies and
-    /// conductivity coefficients only when `CONDUCT`).
+    /// Copies the fields of the neighbours in `block`, field by field (the
+    /// viscosity factors only when the viscosity is switched, the internal
+    /// energies and conductivity coefficients only when `CONDUCT`).
     fn gather<const CONDUCT: bool>(
         &mut self,
         centre: &PairParticle,
         block: &[u32],
-        particles: &[PairParticle],
+        particles: &PairFields<'_>,
         domain: &Domain,
     ) {
+        let block = &block[..block.len().min(BLOCK)];
         self.len = block.len();
-        for (k, &j) in block.iter().enumerate().take(BLOCK) {
-            let p = &particles[j as usize];
-            let d = domain.separation(&centre.position, &p.position);
-            let dv = centre.velocity - p.velocity;
+        let f = particles;
+        f.check_indices(block);
+        // A local copy, so that the domain's fields stay in registers across the loop.
+        let domain = *domain;
+        let switched = !f.switch.is_empty();
+        let constant_conduction = f.conduction.is_empty();
+        for (k, &j) in block.iter().enumerate() {
+            let j = j as usize;
+            // SAFETY: `check_indices` found every j of the block below the length of every column.
+            let (position, velocity) = unsafe { (f.position.get_unchecked(j), f.velocity.get_unchecked(j)) };
+            let d = domain.separation(&centre.position, position);
+            let dv = centre.velocity - velocity;
             self.dx[k] = d.x;
             self.dy[k] = d.y;
             self.dvx[k] = dv.x;
             self.dvy[k] = dv.y;
-            self.mass[k] = p.mass;
-            self.h[k] = p.h;
-            self.inv_h[k] = p.inv_h;
-            self.sound_speed[k] = p.sound_speed;
-            self.density[k] = p.density;
-            self.pressure[k] = p.pressure;
-            self.inv_rho2[k] = p.inv_rho2;
-            self.switch[k] = p.switch;
-            if CONDUCT {
-                self.internal_energy[k] = p.internal_energy;
-                self.conduction[k] = p.conduction;
+            // SAFETY: as above.
+            unsafe {
+                self.mass[k] = *f.mass.get_unchecked(j);
+                self.h[k] = *f.h.get_unchecked(j);
+                self.inv_h[k] = *f.inv_h.get_unchecked(j);
+                self.sound_speed[k] = *f.sound_speed.get_unchecked(j);
+                self.density[k] = *f.density.get_unchecked(j);
+                self.pressure[k] = *f.pressure.get_unchecked(j);
+                self.inv_rho2[k] = *f.inv_rho2.get_unchecked(j);
+                if switched {
+                    self.switch[k] = *f.switch.get_unchecked(j);
+                }
+                if CONDUCT {
+                    self.internal_energy[k] = *f.internal_energy.get_unchecked(j);
+                    self.conduction[k] =
+                        if constant_conduction { f.constant_conduction } else { *f.conduction.get_unchecked(j) };
+                }
             }
         }
     }
@@ -339,6 +416,55 @@ mod tests {
 
     type Model = PairModel<SceneKernel, StandardSph, SwitchedViscosity<MonaghanViscosity>>;
 
+    /// The particles' fields as the arrays [`PairFields`] views.
+    struct Columns {
+        position: Vec<Vector2<f64>>,
+        velocity: Vec<Vector2<f64>>,
+        scalars: [Vec<f64>; 10],
+    }
+
+    impl Columns {
+        fn of(particles: &[PairParticle]) -> Self {
+            let column = |f: fn(&PairParticle) -> f64| particles.iter().map(f).collect();
+            Columns {
+                position: particles.iter().map(|p| p.position).collect(),
+                velocity: particles.iter().map(|p| p.velocity).collect(),
+                scalars: [
+                    column(|p| p.mass),
+                    column(|p| p.h),
+                    column(|p| p.inv_h),
+                    column(|p| p.sound_speed),
+                    column(|p| p.density),
+                    column(|p| p.pressure),
+                    column(|p| p.inv_rho2),
+                    column(|p| p.switch),
+                    column(|p| p.internal_energy),
+                    column(|p| p.conduction),
+                ],
+            }
+        }
+
+        fn fields(&self) -> PairFields<'_> {
+            let [mass, h, inv_h, sound_speed, density, pressure, inv_rho2, switch, internal_energy, conduction] =
+                &self.scalars;
+            PairFields {
+                position: &self.position,
+                velocity: &self.velocity,
+                mass,
+                h,
+                inv_h,
+                sound_speed,
+                density,
+                pressure,
+                inv_rho2,
+                switch,
+                internal_energy,
+                conduction,
+                constant_conduction: 0.0,
+            }
+        }
+    }
+
     fn random_particle(rng: &mut ChaCha8Rng) -> PairParticle {
         let h = rng.random_range(0.5..2.0);
         let density = rng.random_range(0.5..2.0);
@@ -393,8 +519,9 @@ mod tests {
         let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
         let centre = random_particle(&mut rng);
         let (mut baseline, mut avx2) = (NeighbourBlock::default(), NeighbourBlock::default());
-        baseline.gather::<true>(&centre, &neighbours, &particles, &domain);
-        avx2.gather::<true>(&centre, &neighbours, &particles, &domain);
+        let columns = Columns::of(&particles);
+        baseline.gather::<true>(&centre, &neighbours, &columns.fields(), &domain);
+        avx2.gather::<true>(&centre, &neighbours, &columns.fields(), &domain);
         baseline.evaluate::<_, _, _, IdealGas, true, GRAD_H>(&centre, &model(kernel, GRAD_H));
         // SAFETY: the caller checked AVX2 support.
         unsafe { avx2.evaluate_avx2::<_, _, _, IdealGas, true, GRAD_H>(&centre, &model(kernel, GRAD_H)) };
@@ -420,9 +547,11 @@ mod tests {
         }
         let domain = Domain::open_box([-2.0, -2.0], [2.0, 2.0]);
         let model = model(SceneKernel::WendlandC2, false);
+        let columns = Columns::of(&particles);
         let gained = |i: usize, j: usize| {
             let (mut block, mut sums) = (NeighbourBlock::default(), PairSums::default());
-            block.accumulate::<_, _, _, IdealGas>(&particles[i], &[j as u32], &particles, &domain, &model, &mut sums);
+            let fields = columns.fields();
+            block.accumulate::<_, _, _, IdealGas>(&particles[i], &[j as u32], &fields, &domain, &model, &mut sums);
             particles[i].mass * sums.energy_rate
         };
         let mut exchanged = 0;
@@ -449,7 +578,8 @@ mod tests {
             let mut block = NeighbourBlock::default();
             let mut sums = PairSums::default();
             let model = model(SceneKernel::WendlandC4, grad_h);
-            block.accumulate::<_, _, _, IdealGas>(&centre, &[0], &[centre], &domain, &model, &mut sums);
+            let columns = Columns::of(&[centre]);
+            block.accumulate::<_, _, _, IdealGas>(&centre, &[0], &columns.fields(), &domain, &model, &mut sums);
             assert_eq!((sums.acceleration, sums.energy_rate, sums.max_mu), (Vector2::zeros(), 0.0, 0.0));
         }
     }

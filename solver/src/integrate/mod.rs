@@ -16,12 +16,11 @@ mod block;
 use crate::active::Active;
 use crate::domain::Domain;
 use crate::eos::EquationOfState;
-use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel};
+use crate::hydro::{apply_equation_of_state, compute_density, compute_forces, ForceModel, PairReciprocals};
 use crate::io::output::Checkpoint;
 use crate::kernel::{with_shape, Kernel};
 use crate::neighbour_tree::NeighbourTree;
 use crate::neighbours::{NeighbourGrid, NeighbourLists};
-use crate::pair_block::PairParticle;
 use crate::particles::{Particles, PermuteScratch};
 use crate::potential::ExternalPotential;
 use crate::scheme::conductivity_switch::{compute_conduction_coefficients, ConductionCoefficients, SwitchInputs};
@@ -131,8 +130,8 @@ pub struct Simulation<K, S, V, E, P> {
     /// current order (switched conductivity only).
     conduction: ConductionCoefficients,
     predicted_energy: Vec<f64>,
-    /// The force loop's packed particle fields (`crate::hydro::compute_forces`).
-    pair_particles: Vec<PairParticle>,
+    /// The force loop's 1/h and 1/rho^2 (`crate::hydro::compute_forces`).
+    pair_reciprocals: PairReciprocals,
     /// The particles' steps within the current block (individual time steps only).
     timeline: Option<block::Timeline>,
 }
@@ -255,7 +254,7 @@ where
             viscosity_factors: ViscosityFactors::default(),
             conduction: ConductionCoefficients::default(),
             predicted_energy: Vec::new(),
-            pair_particles: Vec::new(),
+            pair_reciprocals: PairReciprocals::default(),
             timeline: None,
         };
         for p in sim.particles.position.iter_mut() {
@@ -510,7 +509,7 @@ where
             &self.viscosity_factors.factor,
             &self.predicted_energy,
             &self.conduction.alpha,
-            &mut self.pair_particles,
+            &mut self.pair_reciprocals,
             &self.lists,
             &self.domain,
             &self.model,
