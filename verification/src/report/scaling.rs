@@ -6,6 +6,7 @@
 
 use crate::metric::{Cost, Metric, Row};
 use crate::plot::{write_png, Panel, Series, Style};
+use crate::report::work_precision::distinct;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -137,13 +138,7 @@ pub fn read_history(path: &Path) -> Result<Vec<HistoryRow>, String> {
 
 /// The commits of the history in the order they first appear.
 pub fn commits(rows: &[HistoryRow]) -> Vec<String> {
-    let mut commits: Vec<String> = Vec::new();
-    for r in rows {
-        if !commits.contains(&r.commit) {
-            commits.push(r.commit.clone());
-        }
-    }
-    commits
+    distinct(rows.iter().map(|r| r.commit.as_str())).into_iter().map(String::from).collect()
 }
 
 /// The trend figure: each benchmark's value at each commit over its value at

@@ -29,17 +29,11 @@ fn error_metrics<'a>(metrics: &'a [Metric], problem: &str) -> Vec<&'a Metric> {
 
 /// Problem names in the order first reported.
 pub fn problems(metrics: &[Metric]) -> Vec<String> {
-    let mut names: Vec<String> = Vec::new();
-    for m in metrics {
-        if !names.contains(&m.problem) {
-            names.push(m.problem.clone());
-        }
-    }
-    names
+    distinct(metrics.iter().map(|m| m.problem.as_str())).into_iter().map(String::from).collect()
 }
 
 /// Names in order of first appearance.
-fn distinct<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+pub(crate) fn distinct<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
     let mut seen = Vec::new();
     for item in items {
         if !seen.contains(&item) {
