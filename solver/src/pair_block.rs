@@ -239,9 +239,9 @@ impl NeighbourBlock {
         }
     }
 
-    /// Copies the fields of the neighbours in `block`, field by field (the
-    /// viscosity factors only when the viscosity is switched, the internal
-    /// energies and conductivity coefficients only when `CONDUCT`).
+    /// Copies the fields of the neighbours in `block`, all of one neighbour in
+    /// one pass (the viscosity factors only when the viscosity is switched, the
+    /// internal energies and conductivity coefficients only when `CONDUCT`).
     fn gather<const CONDUCT: bool>(
         &mut self,
         centre: &PairParticle,
