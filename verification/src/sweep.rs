@@ -1,6 +1,7 @@
 //! `feather sweep`: a base galaxy scene and lists of overrides (temperature,
-//! spiral strength, particle number, scheme, seed); every combination is one
-//! case. Cases run in parallel jobs or, with `--emit-jobs`, as one
+//! spiral strength, particle number, scheme, seed, time stepping); every
+//! combination is one case. A case with strength 0 (no spiral) is the control
+//! of the cases that differ from it in strength alone. Cases run in parallel jobs or, with `--emit-jobs`, as one
 //! self-contained shell command each (for GNU parallel or a Slurm job array),
 //! and a summary step gathers each case's `result.json` into a CSV and a
 //! Markdown table, and a montage of the cases' maps at the comparison time.
@@ -8,7 +9,7 @@
 use crate::plot::{write_map_montage_png, MapImage};
 use feather::analysis::minimum_curves;
 use feather::io::npz::read_f64;
-use feather::scene::{EosChoice, InitialConditions, PotentialChoice, Scene, SchemeChoice};
+use feather::scene::{EosChoice, InitialConditions, PotentialChoice, Scene, SchemeChoice, Steps};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -41,6 +42,9 @@ pub struct Overrides {
     pub scheme: Vec<SchemeChoice>,
     #[serde(default)]
     pub seed: Vec<u64>,
+    /// Global or individual time steps.
+    #[serde(default)]
+    pub steps: Vec<Steps>,
 }
 
 /// One override value.
@@ -51,6 +55,7 @@ pub enum Setting {
     Particles(usize),
     Scheme(SchemeChoice),
     Seed(u64),
+    Steps(Steps),
 }
 
 impl Setting {
@@ -62,6 +67,8 @@ impl Setting {
             Setting::Particles(n) => format!("particles-{n}"),
             Setting::Scheme(s) => format!("scheme-{}", crate::problem::scheme_name(*s)),
             Setting::Seed(s) => format!("seed-{s}"),
+            Setting::Steps(Steps::Global) => "steps-global".to_string(),
+            Setting::Steps(Steps::Individual) => "steps-individual".to_string(),
         }
     }
 
@@ -75,6 +82,7 @@ impl Setting {
             (Setting::Particles(n), _, _, InitialConditions::Disk(d)) => d.particles = *n,
             (Setting::Seed(s), _, _, InitialConditions::Disk(d)) => d.seed = *s,
             (Setting::Scheme(s), _, _, _) => scene.hydro.scheme = *s,
+            (Setting::Steps(s), _, _, _) => scene.time.steps = *s,
             _ => return Err(format!("override {} does not apply to this base scene", self.label())),
         }
         Ok(())
@@ -116,6 +124,7 @@ impl SweepFile {
             o.particles.iter().map(|&n| Setting::Particles(n)).collect(),
             o.scheme.iter().map(|&s| Setting::Scheme(s)).collect(),
             o.seed.iter().map(|&s| Setting::Seed(s)).collect(),
+            o.steps.iter().map(|&s| Setting::Steps(s)).collect(),
         ]
         .into_iter()
         .filter(|axis| !axis.is_empty())
@@ -240,8 +249,9 @@ pub fn montage_columns(cases: &[Case]) -> usize {
 /// `montage.png` in `out_dir`: each finished case's surface-density map at the
 /// comparison time (the `comparison.index` of its `result.json`, read from its
 /// `map_NNNN.npz`) on one colour scale, titled by its settings, with the
-/// potential minima over it. Cases without a result are left out; Ok(false)
-/// when there is none.
+/// potential minima over it. Cases without a result or without that map (a
+/// case kept in `results/` keeps its result, not its maps) are left out;
+/// Ok(false) when none is left.
 pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result<bool, String> {
     let mut maps = Vec::new();
     let mut comparison_myr = f64::NAN;
@@ -255,6 +265,9 @@ pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result
             .as_u64()
             .ok_or_else(|| format!("{}: result.json has no comparison.index", dir.display()))?;
         let path = dir.join(format!("map_{index:04}.npz"));
+        if !path.exists() {
+            continue;
+        }
         let read = |name: &str| read_f64(&path, name).map_err(|e| e.to_string());
         let (shape, values) = read("sigma")?;
         let (_, extent) = read("extent")?;
@@ -324,6 +337,10 @@ mod tests {
         );
         let last = &cases[3].scene;
         assert_eq!(last.hydro.scheme, SchemeChoice::Rpsph);
+        assert_eq!(last.time.steps, Steps::Global);
+        let individual = sweep("steps = [\"individual\"]").cases().unwrap();
+        assert_eq!(individual[0].name, "steps-individual");
+        assert_eq!(individual[0].scene.time.steps, Steps::Individual);
         let EosChoice::Isothermal(eos) = last.eos else { panic!("isothermal base") };
         assert_eq!(eos.temperature, Some(6e4));
         assert!((eos.sound_speed() - feather::eos::sound_speed_of_temperature(6e4)).abs() < 1e-12);
@@ -376,6 +393,10 @@ mod tests {
         assert!(write_montage(out.path(), "t", &cases).unwrap());
         assert!(out.path().join("montage.png").exists());
         std::fs::remove_file(out.path().join(&cases[1].name).join("map_0003.npz")).unwrap();
+        assert!(write_montage(out.path(), "t", &cases).unwrap(), "the case that kept its map");
+        std::fs::remove_file(out.path().join(&cases[0].name).join("map_0003.npz")).unwrap();
+        assert!(!write_montage(out.path(), "t", &cases).unwrap(), "no map left, no montage");
+        std::fs::write(out.path().join(&cases[0].name).join("map_0003.npz"), "not an npz").unwrap();
         let e = write_montage(out.path(), "t", &cases).unwrap_err();
         assert!(e.contains("map_0003.npz"), "{e}");
     }

@@ -11,6 +11,7 @@ use proptest::test_runner::{Config, TestRunner};
 
 /// Every shipped sweep file, the texts to mutate.
 const SWEEPS: &[&str] = &[
+    include_str!("../../sweeps/noise_floor.toml"),
     include_str!("../../sweeps/resolution.toml"),
     include_str!("../../sweeps/resolution_n3000_12000.toml"),
     include_str!("../../sweeps/strength.toml"),
