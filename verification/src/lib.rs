@@ -16,6 +16,7 @@ pub mod problem;
 pub mod problems;
 pub mod report;
 pub mod snapshot_formats;
+pub mod study_points;
 pub mod summary;
 pub mod sweep;
 pub mod thesis;

@@ -11,7 +11,14 @@
 //! Trends are judged with Spearman's rank correlation and its exact permutation
 //! p-value, so a claimed monotone trend over six values is accepted only when at
 //! most 5 % of orderings would correlate as strongly by chance.
+//!
+//! A study's cases are averaged over their seeds (`crate::study_points`), and
+//! the interarm statistic is read as its excess over the case's control
+//! (eps0 = 0). When every point has two or more seeds, a structure verdict
+//! whose deciding difference is below [`NOISE_SIGMAS`] times the largest seed
+//! scatter is "undecided (within noise)" instead of yes or no.
 
+use crate::study_points::{excess_points, points, seed_noise, Point};
 use crate::sweep::numeric_fields;
 use feather::analysis::{quiescent_disk_noise_floor, StructureConfig};
 use feather::ic::disk::Placement;
@@ -25,6 +32,9 @@ const STRUCTURE: &str = "comparison.interarm_variance";
 const SHEAR: &str = "comparison.shear_slope";
 /// L(end) / L(0); the runs end at 180 Myr.
 const L_END: &str = "l_end_over_l0";
+/// A difference of the statistic decides a verdict when it exceeds this many
+/// seed scatters (two: about 95 % for a normal scatter).
+pub const NOISE_SIGMAS: f64 = 2.0;
 
 /// One claim of `trends.toml`.
 #[derive(Debug, Clone, Deserialize)]
@@ -56,7 +66,8 @@ pub struct CaseResult {
 }
 
 impl CaseResult {
-    fn setting(&self, key: &str) -> Option<&str> {
+    /// The value of setting `key`, as in the case name.
+    pub fn setting(&self, key: &str) -> Option<&str> {
         self.settings.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
 
@@ -132,14 +143,43 @@ pub struct Studies {
     pub spurs: Option<CaseResult>,
 }
 
+/// Whether a measurement agrees with a claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Agreement {
+    Agrees,
+    Disagrees,
+    /// The difference the verdict rests on is within [`NOISE_SIGMAS`] seed scatters.
+    WithinNoise,
+    /// The study was not run or its cases are missing.
+    NotRun,
+}
+
+impl Agreement {
+    fn of(agrees: bool) -> Self {
+        if agrees {
+            Agreement::Agrees
+        } else {
+            Agreement::Disagrees
+        }
+    }
+
+    /// [`Self::of`], or [`Agreement::WithinNoise`] when the deciding
+    /// difference `margin` is below [`NOISE_SIGMAS`] times the seed `noise`.
+    fn decided(agrees: bool, margin: f64, noise: Option<f64>) -> Self {
+        match noise {
+            Some(noise) if margin.abs() < NOISE_SIGMAS * noise => Agreement::WithinNoise,
+            _ => Self::of(agrees),
+        }
+    }
+}
+
 /// One row of the comparison: a claim for one scheme (or "both"/"-").
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verdict {
     pub claim: String,
     pub scheme: String,
     pub measured: String,
-    /// `None` when the study was not run or its cases are missing.
-    pub agrees: Option<bool>,
+    pub agrees: Agreement,
 }
 
 /// Ranks (1-based; ties share their mean rank).
@@ -212,23 +252,58 @@ pub fn spearman(x: &[f64], y: &[f64], increasing: bool) -> (f64, f64) {
     (rho, extreme as f64 / total as f64)
 }
 
-/// (x, y) over the cases of `scheme`, x from setting `x_key`, sorted by x.
+/// (x, seed-mean y) over the cases of `scheme`, x from setting `x_key`, sorted by x.
 fn series(cases: &[CaseResult], scheme: &str, x_key: &str, y: impl Fn(&CaseResult) -> Option<f64>) -> Vec<(f64, f64)> {
-    let mut points: Vec<(f64, f64)> = cases
-        .iter()
-        .filter(|c| c.setting("scheme") == Some(scheme))
-        .filter_map(|c| Some((c.setting(x_key)?.parse::<f64>().ok()?, y(c)?)))
-        .collect();
-    points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    points
+    xy(&points(cases, scheme, x_key, y))
+}
+
+fn xy(points: &[Point]) -> Vec<(f64, f64)> {
+    points.iter().map(|p| (p.x, p.y)).collect()
+}
+
+/// The interarm statistic's points of `scheme`: the excess over the controls.
+fn structure(cases: &[CaseResult], scheme: &str, x_key: &str) -> Vec<Point> {
+    excess_points(cases, scheme, x_key, |c| c.value(STRUCTURE))
 }
 
 fn listing(points: &[(f64, f64)], x_label: &str) -> String {
     points.iter().map(|(x, y)| format!("{x_label} {x}: {y:.3}")).collect::<Vec<_>>().join(", ")
 }
 
+/// Each point as `x: y +- scatter (control c)`, the parts known.
+fn structure_listing(points: &[Point], x_label: &str) -> String {
+    let one = |p: &Point| {
+        let scatter = p.scatter.map(|s| format!(" +- {s:.3}")).unwrap_or_default();
+        let control = p.control.map(|c| format!(" (control {c:.2e})")).unwrap_or_default();
+        format!("{x_label} {}: {:.3}{scatter}{control}", p.x, p.y)
+    };
+    points.iter().map(one).collect::<Vec<_>>().join(", ")
+}
+
+/// What the structure numbers are: the excess over the controls when every
+/// point has one, the number of seeds when above one.
+fn structure_heading(points: &[Point]) -> String {
+    let excess = !points.is_empty() && points.iter().all(|p| p.control.is_some());
+    let seeds = points.iter().map(|p| p.seeds).min().unwrap_or(1);
+    let what = if excess { "statistic minus its control" } else { "statistic" };
+    if seeds > 1 {
+        format!("{what}, mean +- scatter of {seeds} seeds: ")
+    } else {
+        format!("{what}: ")
+    }
+}
+
+fn range(points: &[(f64, f64)]) -> (f64, f64) {
+    points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)))
+}
+
 fn missing(claim: &str, scheme: &str, what: &str) -> Verdict {
-    Verdict { claim: claim.to_string(), scheme: scheme.to_string(), measured: what.to_string(), agrees: None }
+    Verdict {
+        claim: claim.to_string(),
+        scheme: scheme.to_string(),
+        measured: what.to_string(),
+        agrees: Agreement::NotRun,
+    }
 }
 
 /// A monotone trend of y in x at one-sided p <= 0.05, with the description.
@@ -249,15 +324,22 @@ fn loss(c: &CaseResult) -> Option<f64> {
 
 fn judge_temperature(cases: &[CaseResult], out: &mut Vec<Verdict>) {
     for scheme in SCHEMES {
-        let points = series(cases, scheme, "temperature", |c| c.value(STRUCTURE));
+        let measured = structure(cases, scheme, "temperature");
+        let points = xy(&measured);
         let verdict = trend(&points, false).map(|(falls, text)| {
             let lowest = points.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map(|p| p.0);
             let smallest_at_top = lowest == points.last().map(|p| p.0);
+            let (lo, hi) = range(&points);
             Verdict {
                 claim: "temperature_transition".to_string(),
                 scheme: scheme.to_string(),
-                measured: format!("{}; {text}; smallest at {} K", listing(&points, "T"), lowest.unwrap_or(f64::NAN)),
-                agrees: Some(falls && smallest_at_top),
+                measured: format!(
+                    "{}{}; {text}; smallest at {} K",
+                    structure_heading(&measured),
+                    structure_listing(&measured, "T"),
+                    lowest.unwrap_or(f64::NAN)
+                ),
+                agrees: Agreement::decided(falls && smallest_at_top, hi - lo, seed_noise(&measured)),
             }
         });
         out.push(verdict.unwrap_or_else(|| missing("temperature_transition", scheme, "fewer than 3 cases")));
@@ -267,13 +349,12 @@ fn judge_temperature(cases: &[CaseResult], out: &mut Vec<Verdict>) {
         out.push(if points.len() < 2 {
             missing("angular_momentum_temperature", scheme, "fewer than 2 cases")
         } else {
-            let (lo, hi) =
-                points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
+            let (lo, hi) = range(&points);
             Verdict {
                 claim: "angular_momentum_temperature".to_string(),
                 scheme: scheme.to_string(),
                 measured: format!("loss {}; range {:.3}", listing(&points, "T"), hi - lo),
-                agrees: Some(hi - lo <= 0.10),
+                agrees: Agreement::of(hi - lo <= 0.10),
             }
         });
     }
@@ -281,18 +362,28 @@ fn judge_temperature(cases: &[CaseResult], out: &mut Vec<Verdict>) {
 
 fn judge_strength(cases: &[CaseResult], out: &mut Vec<Verdict>) {
     for scheme in SCHEMES {
-        let points = series(cases, scheme, "strength", |c| c.value(STRUCTURE));
+        let measured = structure(cases, scheme, "strength");
+        let points = xy(&measured);
         out.push(if points.len() < 3 {
             missing("strength_peak", scheme, "fewer than 3 cases")
         } else {
+            let agrees_at = |k: usize| k > 0 && k + 1 < points.len() && (points[k].0 - 0.10).abs() <= 0.05 + 1e-12;
             let peak = points.iter().enumerate().max_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map_or(0, |(k, _)| k);
-            let interior = peak > 0 && peak + 1 < points.len();
-            let near = (points[peak].0 - 0.10).abs() <= 0.05 + 1e-12;
+            // The margin: the peak over the largest value where a peak would give the other verdict.
+            let rival = (0..points.len())
+                .filter(|&k| agrees_at(k) != agrees_at(peak))
+                .map(|k| points[k].1)
+                .fold(f64::NEG_INFINITY, f64::max);
             Verdict {
                 claim: "strength_peak".to_string(),
                 scheme: scheme.to_string(),
-                measured: format!("{}; largest at eps0 = {}", listing(&points, "eps0"), points[peak].0),
-                agrees: Some(interior && near),
+                measured: format!(
+                    "{}{}; largest at eps0 = {}",
+                    structure_heading(&measured),
+                    structure_listing(&measured, "eps0"),
+                    points[peak].0
+                ),
+                agrees: Agreement::decided(agrees_at(peak), points[peak].1 - rival, seed_noise(&measured)),
             }
         });
     }
@@ -307,7 +398,7 @@ fn judge_strength(cases: &[CaseResult], out: &mut Vec<Verdict>) {
                     "loss {:.3} at 0.025 (thesis 0.10), {:.3} at 0.10 (thesis 0.70), {:.3} at 0.15, {:.3} at 0.20",
                     weak, standard, strong, strongest
                 ),
-                agrees: Some(
+                agrees: Agreement::of(
                     (weak - 0.10).abs() <= 0.10 && (standard - 0.70).abs() <= 0.10 && strongest - strong <= 0.10,
                 ),
             },
@@ -324,7 +415,7 @@ fn judge_strength(cases: &[CaseResult], out: &mut Vec<Verdict>) {
             claim: "angular_momentum_loss".to_string(),
             scheme: "rpsph vs sph".to_string(),
             measured: format!("rpSPH loses more at {more} of {} eps0", pairs.len()),
-            agrees: Some(2 * more > pairs.len()),
+            agrees: Agreement::of(2 * more > pairs.len()),
         }
     });
 }
@@ -345,32 +436,39 @@ fn judge_shear(studies: &Studies, out: &mut Vec<Verdict>) {
                     listing(strength.as_deref().unwrap_or_default(), "eps0"),
                     listing(temperature.as_deref().unwrap_or_default(), "T")
                 ),
-                agrees: Some(rises && falls),
+                agrees: Agreement::of(rises && falls),
             },
             _ => missing("shear_trends", scheme, "the strength or temperature study is missing"),
         });
     }
 }
 
+/// With controls, their values are the noise floor beside each N; without,
+/// `noise_floor(N)`, the random-placement quiescent disk's.
 fn judge_resolution(cases: &[CaseResult], noise_floor: &dyn Fn(usize) -> f64, out: &mut Vec<Verdict>) {
     for scheme in SCHEMES {
-        let points = series(cases, scheme, "particles", |c| c.value(STRUCTURE));
+        let measured = structure(cases, scheme, "particles");
+        let points = xy(&measured);
         out.push(if points.len() < 2 {
             missing("resolution_independence", scheme, "fewer than 2 cases")
         } else {
-            let (lo, hi) =
-                points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
-            let floors: Vec<String> = points.iter().map(|p| format!("{:.3}", noise_floor(p.0 as usize))).collect();
+            let (lo, hi) = range(&points);
+            let floors = if measured.iter().all(|p| p.control.is_some()) {
+                String::new()
+            } else {
+                let floors: Vec<String> = points.iter().map(|p| format!("{:.3}", noise_floor(p.0 as usize))).collect();
+                format!("; random-disk noise floor {}", floors.join(", "))
+            };
             Verdict {
                 claim: "resolution_independence".to_string(),
                 scheme: scheme.to_string(),
                 measured: format!(
-                    "{}; largest / smallest {:.2}; noise floor {}",
-                    listing(&points, "N"),
-                    hi / lo,
-                    floors.join(", ")
+                    "{}{}; largest / smallest {:.2}{floors}",
+                    structure_heading(&measured),
+                    structure_listing(&measured, "N"),
+                    hi / lo
                 ),
-                agrees: Some(lo > 0.0 && hi / lo <= 1.5),
+                agrees: Agreement::decided(lo > 0.0 && hi / lo <= 1.5, hi - 1.5 * lo, seed_noise(&measured)),
             }
         });
     }
@@ -383,7 +481,7 @@ fn judge_spurs(studies: &Studies, out: &mut Vec<Verdict>) {
             claim: "spur_geometry".to_string(),
             scheme: "sph".to_string(),
             measured: format!("pitch {p:.1} deg (standard scene, 74.8 Myr)"),
-            agrees: Some((40.0..=60.0).contains(&p)),
+            agrees: Agreement::of((40.0..=60.0).contains(&p)),
         },
         None => missing("spur_geometry", "sph", "standard scene not run"),
     });
@@ -395,7 +493,7 @@ fn judge_spurs(studies: &Studies, out: &mut Vec<Verdict>) {
             claim: "spur_geometry".to_string(),
             scheme: "sph".to_string(),
             measured: format!("spacing {s:.0} pc, peak / continuum {peak:.1} (5000 K run, 74.8 Myr)"),
-            agrees: Some((200.0..=300.0).contains(&s) && peak >= 5.0),
+            agrees: Agreement::of((200.0..=300.0).contains(&s) && peak >= 5.0),
         },
         None => missing("spur_geometry", "sph", "5000 K run not run"),
     });
@@ -443,9 +541,10 @@ pub fn markdown(claims: &[Claim], verdicts: &[Verdict]) -> String {
     for claim in claims {
         for v in verdicts.iter().filter(|v| v.claim == claim.id) {
             let agrees = match v.agrees {
-                Some(true) => "yes",
-                Some(false) => "**no**",
-                None => "not run",
+                Agreement::Agrees => "yes",
+                Agreement::Disagrees => "**no**",
+                Agreement::WithinNoise => "undecided (within noise)",
+                Agreement::NotRun => "not run",
             };
             md.push_str(&format!("| {} | {} | {} | {} | {agrees} |\n", claim.id, v.scheme, claim.expected, v.measured));
         }
@@ -504,15 +603,66 @@ mod tests {
         let verdicts = judge(&falling, &|_| 0.1);
         let transition: Vec<&Verdict> = verdicts.iter().filter(|v| v.claim == "temperature_transition").collect();
         assert_eq!(transition.len(), 2);
-        assert!(transition.iter().all(|v| v.agrees == Some(true)), "{transition:?}");
+        assert!(transition.iter().all(|v| v.agrees == Agreement::Agrees), "{transition:?}");
         let constant_loss = verdicts.iter().find(|v| v.claim == "angular_momentum_temperature").unwrap();
-        assert_eq!(constant_loss.agrees, Some(true));
+        assert_eq!(constant_loss.agrees, Agreement::Agrees);
 
         let rising = Studies { temperature: Some(temperature_study(|t| t / 1e5)), ..Studies::default() };
         let verdicts = judge(&rising, &|_| 0.1);
-        assert!(verdicts.iter().filter(|v| v.claim == "temperature_transition").all(|v| v.agrees == Some(false)));
+        assert!(verdicts
+            .iter()
+            .filter(|v| v.claim == "temperature_transition")
+            .all(|v| v.agrees == Agreement::Disagrees));
         // Without the strength study the shear claim is not judged.
-        assert!(verdicts.iter().filter(|v| v.claim == "shear_trends").all(|v| v.agrees.is_none()));
+        assert!(verdicts.iter().filter(|v| v.claim == "shear_trends").all(|v| v.agrees == Agreement::NotRun));
+    }
+
+    /// Two seeds a temperature, each case with its control: the statistic is
+    /// `s(T)` plus `seed_offset` times (-1, +1) for seeds 1 and 2, its control 0.01.
+    fn seeded_temperature_study(s: impl Fn(f64) -> f64, seed_offset: f64) -> Vec<CaseResult> {
+        let mut cases = Vec::new();
+        for t in [50000.0, 55000.0, 60000.0, 65000.0, 70000.0, 75000.0] {
+            for scheme in SCHEMES {
+                for (seed, sign) in [("1", -1.0), ("2", 1.0)] {
+                    let temperature = format!("{t}");
+                    let settings = |strength| {
+                        [
+                            ("temperature", temperature.as_str()),
+                            ("strength", strength),
+                            ("scheme", scheme),
+                            ("seed", seed),
+                        ]
+                    };
+                    let value = s(t) + sign * seed_offset;
+                    cases.push(case(&settings("0.1"), &[(STRUCTURE, value), (L_END, 0.5), (SHEAR, -1.0e5 / t)]));
+                    cases.push(case(&settings("0"), &[(STRUCTURE, 0.01), (L_END, 0.9), (SHEAR, -1.0)]));
+                }
+            }
+        }
+        cases
+    }
+
+    #[test]
+    fn a_trend_within_the_seed_scatter_is_undecided() {
+        let transition = |cases| {
+            let verdicts = judge(&Studies { temperature: Some(cases), ..Studies::default() }, &|_| 0.1);
+            verdicts.into_iter().find(|v| v.claim == "temperature_transition").unwrap()
+        };
+        // A fall of 0.67 against a scatter of 0.014: decided, on the excess over the controls.
+        let clear = transition(seeded_temperature_study(|t| 1e5 / t - 1.0, 0.01));
+        assert_eq!(clear.agrees, Agreement::Agrees, "{clear:?}");
+        assert!(clear.measured.contains("statistic minus its control, mean +- scatter of 2 seeds"), "{clear:?}");
+        assert!(clear.measured.contains("T 50000: 0.990 +- 0.014 (control 1.00e-2)"), "{clear:?}");
+        // The same fall under a scatter of 0.35 (0.25 each side), 2 x 0.35 > 0.67: undecided.
+        let noisy = transition(seeded_temperature_study(|t| 1e5 / t - 1.0, 0.25));
+        assert_eq!(noisy.agrees, Agreement::WithinNoise, "{noisy:?}");
+        let claim = Claim {
+            id: "temperature_transition".to_string(),
+            claim: String::new(),
+            expected: "falling".to_string(),
+            criterion: String::new(),
+        };
+        assert!(markdown(&[claim], &[noisy]).contains("| undecided (within noise) |"));
     }
 
     #[test]
@@ -535,9 +685,9 @@ mod tests {
         let get = |claim: &str, scheme: &str| {
             verdicts.iter().find(|v| v.claim == claim && v.scheme == scheme).unwrap().agrees
         };
-        assert_eq!(get("strength_peak", "sph"), Some(true));
-        assert_eq!(get("angular_momentum_loss", "sph"), Some(true));
-        assert_eq!(get("angular_momentum_loss", "rpsph vs sph"), Some(true));
+        assert_eq!(get("strength_peak", "sph"), Agreement::Agrees);
+        assert_eq!(get("angular_momentum_loss", "sph"), Agreement::Agrees);
+        assert_eq!(get("angular_momentum_loss", "rpsph vs sph"), Agreement::Agrees);
         // A peak at the end of the range does not agree, nor does a loss of 0.5 at 0.10.
         for c in cases.iter_mut() {
             if c.setting("strength") == Some("0.2") {
@@ -551,8 +701,8 @@ mod tests {
         let get = |claim: &str, scheme: &str| {
             verdicts.iter().find(|v| v.claim == claim && v.scheme == scheme).unwrap().agrees
         };
-        assert_eq!(get("strength_peak", "rpsph"), Some(false));
-        assert_eq!(get("angular_momentum_loss", "sph"), Some(false));
+        assert_eq!(get("strength_peak", "rpsph"), Agreement::Disagrees);
+        assert_eq!(get("angular_momentum_loss", "sph"), Agreement::Disagrees);
     }
 
     #[test]
@@ -569,8 +719,8 @@ mod tests {
         };
         let agrees =
             |s| judge(&study(s), &|_| 0.1).iter().find(|v| v.claim == "resolution_independence").unwrap().agrees;
-        assert_eq!(agrees([0.5, 0.6, 0.55, 0.7]), Some(true));
-        assert_eq!(agrees([0.4, 0.6, 0.8, 1.0]), Some(false));
+        assert_eq!(agrees([0.5, 0.6, 0.55, 0.7]), Agreement::Agrees);
+        assert_eq!(agrees([0.4, 0.6, 0.8, 1.0]), Agreement::Disagrees);
     }
 
     #[test]
