@@ -322,12 +322,14 @@ pub fn interarm_structure(
 /// neighbours, analysed with the standard galaxy's arm geometry.
 ///
 /// Measured (default configuration, mean of seeds 1–3, seed-to-seed scatter
-/// about +-0.01): random placement 0.109, 0.111, 0.104, 0.106 at N = 5k, 10k, 20k,
-/// 40k; no trend with N, as expected with h set by a fixed neighbour number (the
+/// about +-0.01; `results/noise_floor_random_disk.txt`): random placement 0.108,
+/// 0.110, 0.103, 0.103, 0.108, 0.095 at N = 5k, 12.5k, 25k, 50k, 100k, 200k; no
+/// trend with N, as expected with h set by a fixed neighbour number (the
 /// Poisson estimate `int W^2 dA / n` = 0.094 for the relative variance of Sigma,
-/// a little more for ln Sigma). Quasi-regular (sunflower) placement: 2.0e-6 at
-/// every N. An evolved SPH run's particles are more ordered than Poisson, so the
-/// random-placement value is an upper bound on its floor.
+/// a little more for ln Sigma). Quasi-regular (sunflower) placement: 1e-6 to
+/// 2e-6. An evolved SPH disk's particles are far more ordered than Poisson: the
+/// controls of `sweeps/noise_floor.toml` (eps0 = 0, evolved with the scene) are
+/// the floor the galaxy runs are read against.
 pub fn quiescent_disk_noise_floor(
     particles: usize,
     placement: Placement,
@@ -402,6 +404,30 @@ pub(crate) mod tests {
         }
     }
 
+    /// Pure noise on the smooth spiral: independent log-normal pixels,
+    /// `Sigma = smooth exp(s xi)` with xi standard normal, give the statistic
+    /// s^2 (the bins' ~700 pixels each remove a 1/700 part of it with their
+    /// means), whatever the amplitude.
+    #[test]
+    fn white_noise_gives_its_variance() {
+        use rand::{RngExt, SeedableRng};
+        let g = SpiralGalaxy::standard();
+        let config = StructureConfig::default();
+        for s in [0.03, 0.3] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+            let mut map = SurfaceDensityMap::from_fn(config.grid, |p| smooth_spiral(&g, p));
+            for v in &mut map.values {
+                // Box-Muller.
+                let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random());
+                let xi = (-2.0 * u1.ln()).sqrt() * (TAU * u2).cos();
+                *v *= (s * xi).exp();
+            }
+            let measured = interarm_structure_of_map(&map, &g, &config).variance;
+            // The sample variance of ~17 000 interarm pixels scatters by sqrt(2 / 17 000) = 1.1 %.
+            assert!((measured / (s * s) - 1.0).abs() < 0.04, "s = {s}: {measured}");
+        }
+    }
+
     /// Empty pixels count through the floor, not as infinities.
     #[test]
     fn empty_map_regions_stay_finite() {
@@ -419,7 +445,7 @@ pub(crate) mod tests {
     fn noise_floor_against_particle_number() {
         let config = StructureConfig::default();
         for placement in [Placement::Random, Placement::QuasiRegular] {
-            for n in [5_000, 10_000, 20_000, 40_000] {
+            for n in [5_000, 12_500, 25_000, 50_000, 100_000, 200_000] {
                 let floors: Vec<f64> =
                     (1..=3).map(|seed| quiescent_disk_noise_floor(n, placement, seed, &config).variance).collect();
                 let mean = floors.iter().sum::<f64>() / 3.0;
