@@ -6,7 +6,7 @@
 //! and a summary step gathers each case's `result.json` into a CSV and a
 //! Markdown table, and a montage of the cases' maps at the comparison time.
 
-use crate::plot::{write_map_montage_png, MapImage};
+use crate::plot::{write_map_montage_png, write_png, MapImage, Panel, Series, Style};
 use feather::analysis::minimum_curves;
 use feather::io::npz::read_f64;
 use feather::scene::{EosChoice, InitialConditions, PotentialChoice, Scene, SchemeChoice, Steps};
@@ -305,6 +305,51 @@ pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result
     Ok(true)
 }
 
+/// `structure.png` in `out_dir`: every finished case's interarm statistic
+/// against time (from its `analysis.csv`) on a logarithmic axis, controls
+/// (eps0 = 0) dashed, one panel per scheme when the scheme varies. It reads only
+/// what a sweep kept in `results/` holds, so it can be drawn again there.
+/// Ok(false) when no case has an analysis.
+pub fn write_structure_plot(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result<bool, String> {
+    let varying = varying_settings(cases);
+    let is_scheme = |axis: usize| matches!(cases[0].settings[axis], Setting::Scheme(_));
+    let mut panels: Vec<Panel> = Vec::new();
+    for case in cases {
+        let path = out_dir.join(&case.name).join("analysis.csv");
+        if !path.exists() {
+            continue;
+        }
+        let columns = crate::csv::read_columns(&path, &["time_myr", "interarm_variance"])?;
+        let scheme = varying.iter().find(|&&a| is_scheme(a)).map(|&a| case.settings[a].label()).unwrap_or_default();
+        let label = varying.iter().filter(|&&a| !is_scheme(a)).map(|&a| case.settings[a].label()).collect::<Vec<_>>();
+        let control = case.settings.contains(&Setting::Strength(0.0));
+        let series = Series {
+            label: label.join(", "),
+            points: columns[0].iter().copied().zip(columns[1].iter().copied()).collect(),
+            style: if control { Style::Dashed } else { Style::Line },
+        };
+        let title = if scheme.is_empty() { sweep_name.to_string() } else { format!("{sweep_name}: {scheme}") };
+        match panels.iter_mut().find(|p| p.title == title) {
+            Some(panel) => panel.series.push(series),
+            None => panels.push(Panel {
+                title,
+                x_label: "time (Myr)".to_string(),
+                y_label: "interarm statistic (controls dashed)".to_string(),
+                log_x: false,
+                log_y: true,
+                series: vec![series],
+            }),
+        }
+    }
+    if panels.is_empty() {
+        return Ok(false);
+    }
+    let path = out_dir.join("structure.png");
+    let columns = panels.len();
+    write_png(&path, &panels, columns).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(true)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -399,6 +444,25 @@ mod tests {
         std::fs::write(out.path().join(&cases[0].name).join("map_0003.npz"), "not an npz").unwrap();
         let e = write_montage(out.path(), "t", &cases).unwrap_err();
         assert!(e.contains("map_0003.npz"), "{e}");
+    }
+
+    #[test]
+    fn structure_plot_reads_each_cases_analysis() {
+        let cases = sweep("strength = [0.1, 0.0]\nscheme = [\"sph\", \"rpsph\"]").cases().unwrap();
+        let out = tempfile::tempdir().unwrap();
+        assert!(!write_structure_plot(out.path(), "t", &cases).unwrap(), "no analysis, no plot");
+        for (k, case) in cases.iter().enumerate() {
+            let dir = out.path().join(&case.name);
+            std::fs::create_dir_all(&dir).unwrap();
+            let rows = [vec![0.0, 0.1, 1.0], vec![7.48, 0.01 * (k + 1) as f64, 0.9]];
+            crate::csv::write(&dir.join("analysis.csv"), &["time_myr", "interarm_variance", "l_over_l0"], &rows)
+                .unwrap();
+        }
+        assert!(write_structure_plot(out.path(), "t", &cases).unwrap());
+        assert!(out.path().join("structure.png").exists());
+        std::fs::write(out.path().join(&cases[0].name).join("analysis.csv"), "time_myr\n1\n").unwrap();
+        let e = write_structure_plot(out.path(), "t", &cases).unwrap_err();
+        assert!(e.contains("interarm_variance"), "{e}");
     }
 
     #[test]

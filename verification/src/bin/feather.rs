@@ -10,7 +10,7 @@ use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
 use feather_verify::report::{write_report, ReportMetrics, ReportPlan, DEFAULT_SCENE};
 use feather_verify::snapshot_formats::ExtraSnapshots;
-use feather_verify::sweep::{summarize, write_montage, Case, SweepFile};
+use feather_verify::sweep::{summarize, write_montage, write_structure_plot, Case, SweepFile};
 use feather_verify::thesis::{
     judge, markdown, random_disk_noise_floor, read_claims, read_result, read_summary, Studies,
 };
@@ -375,6 +375,9 @@ fn run_sweep(
     print!("{markdown}");
     if write_montage(&out, &sweep.name, &cases).map_err(|e| (1, e))? {
         eprintln!("wrote {}", out.join("montage.png").display());
+    }
+    if write_structure_plot(&out, &sweep.name, &cases).map_err(|e| (1, e))? {
+        eprintln!("wrote {}", out.join("structure.png").display());
     }
     Ok(())
 }
