@@ -16,7 +16,7 @@ use crate::metric::{Cost, Metric, Row};
 use crate::problem::{scheme_name, Mode, TimeSteps};
 use crate::problems::all;
 use crate::summary;
-use crate::sweep::{summarize, write_montage, Overrides, SweepFile};
+use crate::sweep::{summarize, write_montage, write_structure_plot, Overrides, SweepFile};
 use crate::verify::{verify, ProblemFailure, VerifyOptions, VerifyReport};
 use feather::scene::{InitialConditions, Scene, SchemeChoice, Steps};
 use provenance::Provenance;
@@ -220,13 +220,15 @@ pub struct SweepCase {
     pub result: Option<GalaxyResult>,
 }
 
-/// One parameter study of a report: its summary table and montage.
+/// One parameter study of a report: its summary table, montage and structure plot.
 pub struct SweepRun {
     pub name: String,
     /// Folder relative to the report folder.
     pub folder: String,
     pub cases: Vec<SweepCase>,
     pub montage: bool,
+    /// Whether `structure.png` (the statistic against time) was drawn.
+    pub structure_plot: bool,
 }
 
 /// Everything a report's README is written from.
@@ -382,7 +384,8 @@ fn galaxy_metrics(scheme: &str, r: &GalaxyResult) -> Vec<Metric> {
 }
 
 /// Runs every case of `sweep` one after another into `<out>/sweeps/<name>/`
-/// (the base scene is written there as `base.toml`), then its summary and montage.
+/// (the base scene is written there as `base.toml`), then its summary, montage
+/// and structure plot.
 fn run_sweep(
     sweep: &ReportSweep,
     out: &Path,
@@ -419,7 +422,8 @@ fn run_sweep(
     write("summary.csv", &csv)?;
     write("summary.md", &markdown)?;
     let montage = write_montage(&dir, &sweep.name, &cases)?;
-    Ok(SweepRun { name: sweep.name.clone(), folder, cases: results, montage })
+    let structure_plot = write_structure_plot(&dir, &sweep.name, &cases)?;
+    Ok(SweepRun { name: sweep.name.clone(), folder, cases: results, montage, structure_plot })
 }
 
 /// The hot-loop timings as cost metrics.

@@ -219,6 +219,10 @@ pub fn markdown(report: &Report, out: &Path) -> String {
         if sweep.montage {
             let _ = writeln!(md, "![{}: maps at the comparison time]({}/montage.png)\n", sweep.name, sweep.folder);
         }
+        if sweep.structure_plot {
+            let _ =
+                writeln!(md, "![{}: interarm statistic against time]({}/structure.png)\n", sweep.name, sweep.folder);
+        }
     }
 
     md.push_str("## Hot loops\n\n");
@@ -326,7 +330,7 @@ const FILES: &str = "## Files\n\n\
 - `work_precision/`: the speed-against-error figures and their CSVs;\n\
 - `galaxy/<scene>_<scheme>/`: maps (PNG, and their values as `.npz`), shear profiles, `analysis.csv`, \
 `angular_momentum.csv`, `result.json`, and the run's own files in `run/`;\n\
-- `sweeps/<study>/`: the study's base scene (`base.toml`), summary table and montage, and a folder per case.\n";
+- `sweeps/<study>/`: the study's base scene (`base.toml`), summary table, montage and structure plot, and a folder per case.\n";
 
 /// The scaling table and the benchmark history's trend, where the report has them.
 fn cost_at_scale(report: &Report) -> String {
