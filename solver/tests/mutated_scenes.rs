@@ -17,6 +17,7 @@ const SCENES: &[&str] = &[
     include_str!("../../scenes/galaxy_cold_50k.toml"),
     include_str!("../../scenes/galaxy_spurs_5000k.toml"),
     include_str!("../../scenes/galaxy_standard.toml"),
+    include_str!("../../scenes/galaxy_standard_75myr.toml"),
     include_str!("../../scenes/galaxy_strong_arms.toml"),
     include_str!("../../scenes/gresho.toml"),
     include_str!("../../scenes/kelvin_helmholtz.toml"),

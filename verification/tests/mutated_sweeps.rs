@@ -13,7 +13,9 @@ use proptest::test_runner::{Config, TestRunner};
 const SWEEPS: &[&str] = &[
     include_str!("../../sweeps/noise_floor.toml"),
     include_str!("../../sweeps/resolution.toml"),
+    include_str!("../../sweeps/resolution_large.toml"),
     include_str!("../../sweeps/resolution_n3000_12000.toml"),
+    include_str!("../../sweeps/resolution_standard.toml"),
     include_str!("../../sweeps/strength.toml"),
     include_str!("../../sweeps/strength_n6000.toml"),
     include_str!("../../sweeps/temperature.toml"),
