@@ -6,10 +6,11 @@
 //! and a summary step gathers each case's `result.json` into a CSV and a
 //! Markdown table, and a montage of the cases' maps at the comparison time.
 
+use crate::configuration::{SchemeConfig, MODERN};
 use crate::plot::{write_map_montage_png, write_png, MapImage, Panel, Series, Style};
 use feather::analysis::minimum_curves;
 use feather::io::npz::read_f64;
-use feather::scene::{EosChoice, InitialConditions, PotentialChoice, Scene, SchemeChoice, Steps};
+use feather::scene::{EosChoice, InitialConditions, PotentialChoice, Scene, Steps};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -38,8 +39,12 @@ pub struct Overrides {
     /// Number of particles.
     #[serde(default)]
     pub particles: Vec<usize>,
+    /// Scheme configurations (`crate::configuration`), each setting the
+    /// formulation, kernel, neighbour number and switches as `feather verify
+    /// --schemes` does: `sph`, `rpsph`, `modern`, or any other whose name has
+    /// no `_` or `-`, which case names use between and within settings.
     #[serde(default)]
-    pub scheme: Vec<SchemeChoice>,
+    pub scheme: Vec<String>,
     #[serde(default)]
     pub seed: Vec<u64>,
     /// Global or individual time steps.
@@ -53,7 +58,7 @@ pub enum Setting {
     Temperature(f64),
     Strength(f64),
     Particles(usize),
-    Scheme(SchemeChoice),
+    Scheme(SchemeConfig),
     Seed(u64),
     Steps(Steps),
 }
@@ -65,7 +70,7 @@ impl Setting {
             Setting::Temperature(t) => format!("temperature-{t}"),
             Setting::Strength(e) => format!("strength-{e}"),
             Setting::Particles(n) => format!("particles-{n}"),
-            Setting::Scheme(s) => format!("scheme-{}", crate::problem::scheme_name(*s)),
+            Setting::Scheme(s) => format!("scheme-{}", scheme_label(s)),
             Setting::Seed(s) => format!("seed-{s}"),
             Setting::Steps(Steps::Global) => "steps-global".to_string(),
             Setting::Steps(Steps::Individual) => "steps-individual".to_string(),
@@ -81,12 +86,35 @@ impl Setting {
             (Setting::Strength(e), _, PotentialChoice::SpiralGalaxy(g), _) => g.strength = *e,
             (Setting::Particles(n), _, _, InitialConditions::Disk(d)) => d.particles = *n,
             (Setting::Seed(s), _, _, InitialConditions::Disk(d)) => d.seed = *s,
-            (Setting::Scheme(s), _, _, _) => scene.hydro.scheme = *s,
+            (Setting::Scheme(s), _, _, _) => *scene = s.configure(scene.clone()).map_err(|e| e.to_string())?,
             (Setting::Steps(s), _, _, _) => scene.time.steps = *s,
             _ => return Err(format!("override {} does not apply to this base scene", self.label())),
         }
         Ok(())
     }
+}
+
+/// The name of a configuration in case names: `modern` for [`MODERN`], its
+/// own name otherwise.
+fn scheme_label(config: &SchemeConfig) -> String {
+    if SchemeConfig::parse(MODERN).is_ok_and(|modern| modern == *config) {
+        "modern".to_string()
+    } else {
+        config.name()
+    }
+}
+
+/// The setting of a `scheme` override, or why it cannot name a case.
+fn scheme_setting(name: &str) -> Result<Setting, String> {
+    let config = SchemeConfig::parse(name).map_err(|e| format!("overrides.scheme: {e}"))?;
+    let label = scheme_label(&config);
+    if label.contains(['_', '-']) {
+        return Err(format!(
+            "overrides.scheme: `{name}` would name its cases `scheme-{label}`, but case names use `_` and `-` \
+             between and within settings; use sph, rpsph, pesph, modern or a configuration without them"
+        ));
+    }
+    Ok(Setting::Scheme(config))
 }
 
 /// One case: its settings and the resolved scene.
@@ -122,7 +150,7 @@ impl SweepFile {
             o.temperature.iter().map(|&t| Setting::Temperature(t)).collect::<Vec<_>>(),
             o.strength.iter().map(|&e| Setting::Strength(e)).collect(),
             o.particles.iter().map(|&n| Setting::Particles(n)).collect(),
-            o.scheme.iter().map(|&s| Setting::Scheme(s)).collect(),
+            o.scheme.iter().map(|name| scheme_setting(name)).collect::<Result<Vec<_>, _>>()?,
             o.seed.iter().map(|&s| Setting::Seed(s)).collect(),
             o.steps.iter().map(|&s| Setting::Steps(s)).collect(),
         ]
@@ -353,6 +381,9 @@ pub fn write_structure_plot(out_dir: &Path, sweep_name: &str, cases: &[Case]) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+    use feather::kernel::SceneKernel;
+    use feather::scene::SchemeChoice;
+    use feather::smoothing::SmoothingKind;
 
     fn sweep(overrides: &str) -> SweepFile {
         let dir = tempfile::tempdir().unwrap().keep();
@@ -391,6 +422,20 @@ mod tests {
         assert!((eos.sound_speed() - feather::eos::sound_speed_of_temperature(6e4)).abs() < 1e-12);
         let PotentialChoice::SpiralGalaxy(g) = last.potential else { panic!("galaxy base") };
         assert_eq!(g.strength, 0.05);
+    }
+
+    #[test]
+    fn a_scheme_override_sets_a_whole_configuration() {
+        let cases = sweep("scheme = [\"sph\", \"modern\"]").cases().unwrap();
+        assert_eq!(cases[0].name, "scheme-sph");
+        assert_eq!(cases[1].name, "scheme-modern");
+        let modern = &cases[1].scene;
+        assert_eq!((modern.hydro.scheme, modern.hydro.kernel), (SchemeChoice::Sph, SceneKernel::WendlandC4));
+        assert_eq!(modern.smoothing.rule, SmoothingKind::Density);
+        let e = sweep("scheme = [\"sph+wendland_c4\"]").cases().unwrap_err();
+        assert!(e.contains("scheme-sph+wendland_c4") && !e.contains('\n'), "{e}");
+        let e = sweep("scheme = [\"sph+colour\"]").cases().unwrap_err();
+        assert!(e.contains("overrides.scheme") && e.contains("colour"), "{e}");
     }
 
     #[test]

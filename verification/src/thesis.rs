@@ -316,14 +316,32 @@ fn trend(points: &[(f64, f64)], increasing: bool) -> Option<(bool, String)> {
     Some((p <= 0.05, format!("Spearman rho {rho:.2} (p = {p:.3})")))
 }
 
+/// The thesis's two formulations, which a study without scheme settings is taken to hold.
 const SCHEMES: [&str; 2] = ["sph", "rpsph"];
+
+/// The schemes of `cases`: sph and rpsph first, then others such as
+/// modern in order of first appearance; [`SCHEMES`] when none is named.
+fn schemes(cases: &[CaseResult]) -> Vec<String> {
+    let named: Vec<&str> = cases.iter().filter_map(|c| c.setting("scheme")).collect();
+    if named.is_empty() {
+        return SCHEMES.map(String::from).to_vec();
+    }
+    let mut found: Vec<&str> = Vec::new();
+    for scheme in SCHEMES.into_iter().chain(named.iter().copied()) {
+        if named.contains(&scheme) && !found.contains(&scheme) {
+            found.push(scheme);
+        }
+    }
+    found.into_iter().map(String::from).collect()
+}
 
 fn loss(c: &CaseResult) -> Option<f64> {
     c.value(L_END).map(|l| 1.0 - l)
 }
 
 fn judge_temperature(cases: &[CaseResult], out: &mut Vec<Verdict>) {
-    for scheme in SCHEMES {
+    let names = schemes(cases);
+    for scheme in names.iter().map(String::as_str) {
         let measured = structure(cases, scheme, "temperature");
         let points = xy(&measured);
         let verdict = trend(&points, false).map(|(falls, text)| {
@@ -344,7 +362,7 @@ fn judge_temperature(cases: &[CaseResult], out: &mut Vec<Verdict>) {
         });
         out.push(verdict.unwrap_or_else(|| missing("temperature_transition", scheme, "fewer than 3 cases")));
     }
-    for scheme in SCHEMES {
+    for scheme in names.iter().map(String::as_str) {
         let points = series(cases, scheme, "temperature", loss);
         out.push(if points.len() < 2 {
             missing("angular_momentum_temperature", scheme, "fewer than 2 cases")
@@ -361,7 +379,8 @@ fn judge_temperature(cases: &[CaseResult], out: &mut Vec<Verdict>) {
 }
 
 fn judge_strength(cases: &[CaseResult], out: &mut Vec<Verdict>) {
-    for scheme in SCHEMES {
+    let names = schemes(cases);
+    for scheme in names.iter().map(String::as_str) {
         let measured = structure(cases, scheme, "strength");
         let points = xy(&measured);
         out.push(if points.len() < 3 {
@@ -387,8 +406,8 @@ fn judge_strength(cases: &[CaseResult], out: &mut Vec<Verdict>) {
             }
         });
     }
-    let losses: Vec<Vec<(f64, f64)>> = SCHEMES.iter().map(|s| series(cases, s, "strength", loss)).collect();
-    for (scheme, points) in SCHEMES.iter().zip(&losses) {
+    for scheme in &names {
+        let points = series(cases, scheme, "strength", loss);
         let at = |e: f64| points.iter().find(|p| (p.0 - e).abs() < 1e-9).map(|p| p.1);
         out.push(match (at(0.025), at(0.10), at(0.15), at(0.20)) {
             (Some(weak), Some(standard), Some(strong), Some(strongest)) => Verdict {
@@ -405,8 +424,9 @@ fn judge_strength(cases: &[CaseResult], out: &mut Vec<Verdict>) {
             _ => missing("angular_momentum_loss", scheme, "eps0 = 0.025, 0.10, 0.15 or 0.20 missing"),
         });
     }
+    let (sph, rpsph) = (series(cases, "sph", "strength", loss), series(cases, "rpsph", "strength", loss));
     let pairs: Vec<(f64, f64, f64)> =
-        losses[0].iter().filter_map(|&(e, sph)| losses[1].iter().find(|p| p.0 == e).map(|p| (e, sph, p.1))).collect();
+        sph.iter().filter_map(|&(e, sph)| rpsph.iter().find(|p| p.0 == e).map(|p| (e, sph, p.1))).collect();
     out.push(if pairs.is_empty() {
         missing("angular_momentum_loss", "rpsph vs sph", "no eps0 run with both schemes")
     } else {
@@ -422,7 +442,9 @@ fn judge_strength(cases: &[CaseResult], out: &mut Vec<Verdict>) {
 
 fn judge_shear(studies: &Studies, out: &mut Vec<Verdict>) {
     let magnitude = |c: &CaseResult| c.value(SHEAR).map(f64::abs);
-    for scheme in SCHEMES {
+    let both: Vec<CaseResult> =
+        studies.strength.iter().chain(studies.temperature.iter()).flat_map(|c| c.iter().cloned()).collect();
+    for scheme in schemes(&both).iter().map(String::as_str) {
         let strength = studies.strength.as_deref().map(|c| series(c, scheme, "strength", magnitude));
         let temperature = studies.temperature.as_deref().map(|c| series(c, scheme, "temperature", magnitude));
         let rises = strength.as_deref().and_then(|p| trend(p, true));
@@ -446,7 +468,7 @@ fn judge_shear(studies: &Studies, out: &mut Vec<Verdict>) {
 /// With controls, their values are the noise floor beside each N; without,
 /// `noise_floor(N)`, the random-placement quiescent disk's.
 fn judge_resolution(cases: &[CaseResult], noise_floor: &dyn Fn(usize) -> f64, out: &mut Vec<Verdict>) {
-    for scheme in SCHEMES {
+    for scheme in schemes(cases).iter().map(String::as_str) {
         let measured = structure(cases, scheme, "particles");
         let points = xy(&measured);
         out.push(if points.len() < 2 {
@@ -663,6 +685,22 @@ mod tests {
             criterion: String::new(),
         };
         assert!(markdown(&[claim], &[noisy]).contains("| undecided (within noise) |"));
+    }
+
+    #[test]
+    fn a_third_scheme_gets_its_own_rows() {
+        let mut cases = temperature_study(|t| 1e5 / t);
+        for mut c in temperature_study(|t| t / 1e5) {
+            if c.setting("scheme") == Some("sph") {
+                c.settings.iter_mut().find(|(k, _)| k == "scheme").unwrap().1 = "modern".to_string();
+                cases.push(c);
+            }
+        }
+        assert_eq!(schemes(&cases), ["sph", "rpsph", "modern"]);
+        let verdicts = judge(&Studies { temperature: Some(cases), ..Studies::default() }, &|_| 0.1);
+        let modern = verdicts.iter().find(|v| v.claim == "temperature_transition" && v.scheme == "modern").unwrap();
+        assert_eq!(modern.agrees, Agreement::Disagrees, "{modern:?}");
+        assert_eq!(schemes(&[]), ["sph", "rpsph"]);
     }
 
     #[test]

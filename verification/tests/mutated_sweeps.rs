@@ -16,6 +16,7 @@ const SWEEPS: &[&str] = &[
     include_str!("../../sweeps/resolution_large.toml"),
     include_str!("../../sweeps/resolution_n3000_12000.toml"),
     include_str!("../../sweeps/resolution_standard.toml"),
+    include_str!("../../sweeps/spurs.toml"),
     include_str!("../../sweeps/strength.toml"),
     include_str!("../../sweeps/strength_n6000.toml"),
     include_str!("../../sweeps/temperature.toml"),

@@ -32,7 +32,7 @@ fn tiny_plan() -> ReportPlan {
     }
     study.base.time.end = study.base.output.snapshot_interval.expect("the study has a snapshot interval");
     study.overrides.temperature = vec![25_000.0, 50_000.0];
-    study.overrides.scheme = vec![SchemeChoice::Sph];
+    study.overrides.scheme = vec!["sph".to_string()];
     plan.kernel_particles = 2000;
     plan.kernel_repeats = 3;
     plan.progress = false;

@@ -18,7 +18,7 @@ use crate::problems::all;
 use crate::summary;
 use crate::sweep::{summarize, write_montage, write_structure_plot, Overrides, SweepFile};
 use crate::verify::{verify, ProblemFailure, VerifyOptions, VerifyReport};
-use feather::scene::{InitialConditions, Scene, SchemeChoice, Steps};
+use feather::scene::{InitialConditions, Scene, Steps};
 use provenance::Provenance;
 use serde::{Deserialize, Serialize};
 use state_hash::{hash_runs, StateHash};
@@ -81,10 +81,10 @@ pub struct ReportSweep {
     pub overrides: Overrides,
 }
 
-/// The formulations of the plain configurations among `schemes` (the studies
-/// vary the formulation only).
-fn plain_formulations(schemes: &[SchemeConfig]) -> Vec<SchemeChoice> {
-    schemes.iter().filter(|c| c.is_plain()).map(|c| c.scheme).collect()
+/// The names of the plain configurations among `schemes` (the studies vary
+/// the formulation only).
+fn plain_formulations(schemes: &[SchemeConfig]) -> Vec<String> {
+    schemes.iter().filter(|c| c.is_plain()).map(SchemeConfig::name).collect()
 }
 
 impl ReportPlan {
