@@ -6,7 +6,11 @@
 # interruption: finished cases are skipped and an interrupted one continues
 # from its checkpoint if its scratch folder is still there. Snapshots and maps
 # stay in the scratch folder (default out/study/NAME); FEATHER_EXE names
-# another feather binary than target/release/feather.
+# another feather binary than target/release/feather. Every case reads SWEEP
+# again: leave it unchanged while the study runs. A failed case is not kept,
+# and the script then stops with an error after the other cases.
+# FEATHER_STUDY_ONLY, a grep pattern, runs only the cases whose names match it
+# (`strength-0_`: the controls).
 #
 #   scripts/run_study.sh SWEEP NAME [JOBS [THREADS]]
 set -euo pipefail
@@ -26,12 +30,13 @@ dest=results/$name
 mkdir -p "$scratch" "$dest"
 "$exe" sweep "$sweep" --emit-jobs "$scratch/jobs.txt" --out "$scratch"
 cases=$(sed -n "s/.* --case '\([^']*\)'.*/\1/p" "$scratch/jobs.txt")
-missing=$(for case in $cases; do [ -f "$dest/$case/result.json" ] || echo "$case"; done)
+missing=$(for case in $cases; do [ -f "$dest/$case/result.json" ] || echo "$case"; done |
+    grep -e "${FEATHER_STUDY_ONLY:-}" || true)
 echo "$(echo "$cases" | wc -w) cases, $(echo "$missing" | wc -w) to run"
 run_case() {
-    "$exe" sweep "$sweep" --case "$1" --out "$scratch" --threads "$threads" --resume
-    mkdir -p "$dest/$1"
-    cp "$scratch/$1/result.json" "$scratch/$1/analysis.csv" "$dest/$1/"
+    "$exe" sweep "$sweep" --case "$1" --out "$scratch" --threads "$threads" --resume &&
+        mkdir -p "$dest/$1" &&
+        cp "$scratch/$1/result.json" "$scratch/$1/analysis.csv" "$dest/$1/"
 }
 export -f run_case
 export exe sweep scratch threads dest
