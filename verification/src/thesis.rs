@@ -50,10 +50,22 @@ struct TrendsFile {
     claim: Vec<Claim>,
 }
 
+/// The project's `reference_data/thesis/trends.toml`, built in.
+const SHIPPED_TRENDS: &str = include_str!("../../reference_data/thesis/trends.toml");
+
 /// Reads the claims of a `trends.toml`.
 pub fn read_claims(path: &Path) -> Result<Vec<Claim>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let file: TrendsFile = toml::from_str(&text).map_err(|e| format!("{}: {}", path.display(), e.message().trim()))?;
+    claims_of(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The claims of the shipped `reference_data/thesis/trends.toml`.
+pub fn shipped_claims() -> Vec<Claim> {
+    claims_of(SHIPPED_TRENDS).expect("the shipped trends.toml is valid (tested)")
+}
+
+fn claims_of(text: &str) -> Result<Vec<Claim>, String> {
+    let file: TrendsFile = toml::from_str(text).map_err(|e| e.message().trim().to_string())?;
     Ok(file.claim)
 }
 
@@ -793,5 +805,6 @@ mod tests {
         }
         let md = markdown(&claims, &verdicts);
         assert!(md.contains("not run"));
+        assert_eq!(shipped_claims().len(), claims.len());
     }
 }

@@ -17,6 +17,7 @@ use crate::problem::{scheme_name, Mode, TimeSteps};
 use crate::problems::all;
 use crate::summary;
 use crate::sweep::{summarize, write_montage, write_structure_plot, Overrides, SweepFile};
+use crate::thesis::{judge, markdown, random_disk_noise_floor, read_result, read_summary, shipped_claims, Studies};
 use crate::verify::{verify, ProblemFailure, VerifyOptions, VerifyReport};
 use feather::scene::{InitialConditions, Scene, Steps};
 use provenance::Provenance;
@@ -243,6 +244,31 @@ pub struct Report {
     pub scaling: Vec<scaling::ScalingRow>,
     /// The benchmark history drawn in [`scaling::HISTORY_FIGURE`], if any.
     pub bench_history: Option<Vec<scaling::HistoryRow>>,
+    /// The thesis comparison of the report's own studies ([`THESIS_TABLE`]).
+    pub thesis_table: String,
+}
+
+/// The thesis comparison in a report folder.
+pub const THESIS_TABLE: &str = "thesis_comparison.md";
+
+/// `feather thesis` on the report's own studies (a study counts as the
+/// temperature, strength or resolution study by the first word of its name)
+/// and on its SPH run of the standard galaxy, if it made one.
+fn thesis_table(out: &Path, sweeps: &[SweepRun], galaxy_runs: &[GalaxyRun]) -> Result<String, String> {
+    let mut studies = Studies::default();
+    for sweep in sweeps {
+        let cases = Some(read_summary(&out.join(&sweep.folder).join("summary.csv"))?);
+        match sweep.name.split('_').next() {
+            Some("temperature") => studies.temperature = cases,
+            Some("strength") => studies.strength = cases,
+            Some("resolution") => studies.resolution = cases,
+            _ => {}
+        }
+    }
+    if let Some(run) = galaxy_runs.iter().find(|r| r.scheme == "sph" && r.result.name == "galaxy_standard") {
+        studies.standard = Some(read_result(&out.join(&run.folder).join("result.json"))?);
+    }
+    Ok(markdown(&shipped_claims(), &judge(&studies, &random_disk_noise_floor)))
 }
 
 /// Runs `plan` into `out` and writes the report; `progress` receives one line per stage.
@@ -285,6 +311,9 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
     for sweep in &plan.sweeps {
         sweeps.push(run_sweep(sweep, out, &mut galaxy_failures, &mut progress)?);
     }
+
+    let thesis_table = thesis_table(out, &sweeps, &galaxy_runs)?;
+    std::fs::write(out.join(THESIS_TABLE), &thesis_table).map_err(|e| format!("cannot write {THESIS_TABLE}: {e}"))?;
 
     progress(&format!("hot loops at N = {} ...", plan.kernel_particles));
     let mut benchmarks = kernel_metrics(plan.kernel_particles, plan.kernel_repeats);
@@ -343,6 +372,7 @@ pub fn write_report(plan: &ReportPlan, out: &Path, mut progress: impl FnMut(&str
         work_precision,
         scaling: scaling_rows,
         bench_history,
+        thesis_table,
     };
     let readme = readme::markdown(&report, out);
     std::fs::write(out.join("README.md"), readme).map_err(|e| format!("cannot write README.md: {e}"))?;

@@ -225,6 +225,17 @@ pub fn markdown(report: &Report, out: &Path) -> String {
         }
     }
 
+    if !report.sweeps.is_empty() {
+        let _ = writeln!(
+            md,
+            "### The thesis's trends\n\nThe claims of `reference_data/thesis/trends.toml` judged on these studies \
+             (`{}`, as `feather thesis` writes it; claims whose study the report does not run are listed as not run):\n",
+            super::THESIS_TABLE
+        );
+        md.push_str(&report.thesis_table);
+        md.push('\n');
+    }
+
     md.push_str("## Hot loops\n\n");
     md.push_str(
         "Median wall time per particle on a uniform periodic box (~32 neighbours), on the threads above; \
@@ -330,7 +341,8 @@ const FILES: &str = "## Files\n\n\
 - `work_precision/`: the speed-against-error figures and their CSVs;\n\
 - `galaxy/<scene>_<scheme>/`: maps (PNG, and their values as `.npz`), shear profiles, `analysis.csv`, \
 `angular_momentum.csv`, `result.json`, and the run's own files in `run/`;\n\
-- `sweeps/<study>/`: the study's base scene (`base.toml`), summary table, montage and structure plot, and a folder per case.\n";
+- `sweeps/<study>/`: the study's base scene (`base.toml`), summary table, montage and structure plot, and a folder per case;\n\
+- `thesis_comparison.md`: the thesis's trends judged on the studies.\n";
 
 /// The scaling table and the benchmark history's trend, where the report has them.
 fn cost_at_scale(report: &Report) -> String {
