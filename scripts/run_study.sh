@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs a sweep in chunks: every case that results/NAME does not hold yet,
 # JOBS at a time (default 1) on THREADS threads each (default 2), each kept in
-# results/NAME (result.json and analysis.csv) as soon as it finishes, then the
-# summary of all kept cases in results/NAME. Run it again after an
+# results/NAME as soon as it finishes (`feather sweep --keep`: result.json,
+# analysis.csv and, for the montage's cases, a coarse comparison map), then the
+# summary, montage and structure plot of all kept cases in results/NAME. Run it again after an
 # interruption: finished cases are skipped and an interrupted one continues
 # from its checkpoint if its scratch folder is still there. Snapshots and maps
 # stay in the scratch folder (default out/study/NAME); FEATHER_EXE names
@@ -35,8 +36,7 @@ missing=$(for case in $cases; do [ -f "$dest/$case/result.json" ] || echo "$case
 echo "$(echo "$cases" | wc -w) cases, $(echo "$missing" | wc -w) to run"
 run_case() {
     "$exe" sweep "$sweep" --case "$1" --out "$scratch" --threads "$threads" --resume &&
-        mkdir -p "$dest/$1" &&
-        cp "$scratch/$1/result.json" "$scratch/$1/analysis.csv" "$dest/$1/"
+        "$exe" sweep "$sweep" --case "$1" --out "$scratch" --keep "$dest"
 }
 export -f run_case
 export exe sweep scratch threads dest

@@ -9,6 +9,7 @@ pub mod galaxy;
 pub mod hdf5_file;
 #[cfg(feature = "hdf5")]
 pub mod hdf5_snapshot;
+pub mod kept_case;
 pub mod linear_stability;
 pub mod metric;
 pub mod plot;

@@ -7,9 +7,9 @@
 //! Markdown table, and a montage of the cases' maps at the comparison time.
 
 use crate::configuration::{SchemeConfig, MODERN};
+use crate::kept_case::comparison_map;
 use crate::plot::{write_map_montage_png, write_png, MapImage, Panel, Series, Style};
 use feather::analysis::minimum_curves;
-use feather::io::npz::read_f64;
 use feather::scene::{EosChoice, InitialConditions, PotentialChoice, Scene, Steps};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -274,40 +274,37 @@ pub fn montage_columns(cases: &[Case]) -> usize {
     }
 }
 
-/// `montage.png` in `out_dir`: each finished case's surface-density map at the
-/// comparison time (the `comparison.index` of its `result.json`, read from its
-/// `map_NNNN.npz`) on one colour scale, titled by its settings, with the
-/// potential minima over it. Cases without a result or without that map (a
-/// case kept in `results/` keeps its result, not its maps) are left out;
-/// Ok(false) when none is left.
+/// The cases a montage draws, one panel per setting of the study: with several
+/// seeds the first seed's only, and with controls (eps0 = 0) beside cases with
+/// the spiral on, not the controls.
+pub fn montage_cases(cases: &[Case]) -> Vec<Case> {
+    let seed = |c: &Case| c.settings.iter().find_map(|s| if let Setting::Seed(k) = s { Some(*k) } else { None });
+    let first_seed = cases.first().and_then(seed);
+    let control = |c: &Case| c.settings.contains(&Setting::Strength(0.0));
+    let with_spiral = cases.iter().any(|c| !control(c));
+    cases.iter().filter(|c| seed(c) == first_seed && !(with_spiral && control(c))).cloned().collect()
+}
+
+/// `montage.png` in `out_dir`: the surface-density map at the comparison time
+/// (`crate::kept_case::comparison_map`: the full map, else a kept case's coarse
+/// copy) of each finished case of [`montage_cases`], on one colour scale,
+/// titled by its settings, with the potential minima over it. Cases without a
+/// result or a map are left out; Ok(false) when none is left.
 pub fn write_montage(out_dir: &Path, sweep_name: &str, cases: &[Case]) -> Result<bool, String> {
+    let cases = &montage_cases(cases)[..];
     let mut maps = Vec::new();
     let mut comparison_myr = f64::NAN;
     let varying = varying_settings(cases);
     for case in cases {
-        let dir = out_dir.join(&case.name);
-        let Ok(text) = std::fs::read_to_string(dir.join("result.json")) else { continue };
-        let result: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", dir.join("result.json").display()))?;
-        let index = result["comparison"]["index"]
-            .as_u64()
-            .ok_or_else(|| format!("{}: result.json has no comparison.index", dir.display()))?;
-        let path = dir.join(format!("map_{index:04}.npz"));
-        if !path.exists() {
-            continue;
-        }
-        let read = |name: &str| read_f64(&path, name).map_err(|e| e.to_string());
-        let (shape, values) = read("sigma")?;
-        let (_, extent) = read("extent")?;
-        comparison_myr = read("time_myr")?.1[0];
-        let [ny, nx] = shape[..] else { return Err(format!("{}: sigma is not a 2D array", path.display())) };
+        let Some(map) = comparison_map(&out_dir.join(&case.name))? else { continue };
+        comparison_myr = map.time_myr;
         let title = varying.iter().map(|&axis| case.settings[axis].label()).collect::<Vec<_>>().join(", ");
         let image = MapImage {
-            extent: [extent[0], extent[1], extent[2], extent[3]],
+            extent: map.extent,
             length_unit: "kpc".to_string(),
-            nx,
-            ny,
-            values,
+            nx: map.nx,
+            ny: map.ny,
+            values: map.sigma,
             label: "surface density (disk mass / kpc^2)".to_string(),
             range: None,
         };
@@ -456,6 +453,17 @@ mod tests {
     }
 
     #[test]
+    fn montage_draws_the_first_seed_with_the_spiral_on() {
+        let cases = sweep("temperature = [5e4, 6e4]\nstrength = [0.1, 0.0]\nseed = [2, 1]").cases().unwrap();
+        let names: Vec<String> = montage_cases(&cases).into_iter().map(|c| c.name).collect();
+        assert_eq!(names, ["temperature-50000_strength-0.1_seed-2", "temperature-60000_strength-0.1_seed-2"]);
+        let controls = sweep("strength = [0.0]\nseed = [1, 2]").cases().unwrap();
+        let names: Vec<String> = montage_cases(&controls).into_iter().map(|c| c.name).collect();
+        assert_eq!(names, ["strength-0_seed-1"], "a study of controls alone draws them");
+        assert_eq!(montage_cases(&sweep("").cases().unwrap()).len(), 1);
+    }
+
+    #[test]
     fn short_numbers_keep_small_values_visible() {
         assert_eq!(short_number(74.8), "74.8000");
         assert_eq!(short_number(0.0), "0.0000");
@@ -465,7 +473,7 @@ mod tests {
 
     #[test]
     fn montage_reads_each_cases_map_at_the_comparison_time() {
-        let s = sweep("seed = [1, 2, 3]");
+        let s = sweep("temperature = [5e4, 6e4, 7e4]");
         let cases = s.cases().unwrap();
         let out = tempfile::tempdir().unwrap();
         assert!(!write_montage(out.path(), "t", &cases).unwrap(), "no finished case, no montage");
@@ -473,6 +481,7 @@ mod tests {
             let dir = out.path().join(&case.name);
             std::fs::create_dir_all(&dir).unwrap();
             std::fs::write(dir.join("result.json"), r#"{"comparison": {"index": 3}}"#).unwrap();
+            std::fs::write(dir.join("analysis.csv"), "time_myr\n22.4\n").unwrap();
             let mut w = feather::io::npz::NpzWriter::create(&dir.join("map_0003.npz")).unwrap();
             let values: Vec<f64> = (0..64 * 64).map(|k| 1.0 + (k % 7) as f64).collect();
             w.add_f64("sigma", &[64, 64], &values).unwrap();
@@ -484,7 +493,10 @@ mod tests {
         assert!(out.path().join("montage.png").exists());
         std::fs::remove_file(out.path().join(&cases[1].name).join("map_0003.npz")).unwrap();
         assert!(write_montage(out.path(), "t", &cases).unwrap(), "the case that kept its map");
-        std::fs::remove_file(out.path().join(&cases[0].name).join("map_0003.npz")).unwrap();
+        let dir = out.path().join(&cases[0].name);
+        crate::kept_case::keep_case(&dir, &out.path().join("kept").join(&cases[0].name), true).unwrap();
+        assert!(write_montage(&out.path().join("kept"), "t", &cases).unwrap(), "a kept case's coarse map");
+        std::fs::remove_file(dir.join("map_0003.npz")).unwrap();
         assert!(!write_montage(out.path(), "t", &cases).unwrap(), "no map left, no montage");
         std::fs::write(out.path().join(&cases[0].name).join("map_0003.npz"), "not an npz").unwrap();
         let e = write_montage(out.path(), "t", &cases).unwrap_err();

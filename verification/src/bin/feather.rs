@@ -6,11 +6,12 @@ use feather::scene::{PotentialChoice, Scene, Steps};
 use feather_verify::compare::{compare, only_scheme, Tolerances};
 use feather_verify::configuration::SchemeConfig;
 use feather_verify::galaxy::{run_galaxy, run_galaxy_observed, GalaxyError};
+use feather_verify::kept_case::keep_case;
 use feather_verify::problem::{Mode, TimeSteps};
 use feather_verify::problems::all;
 use feather_verify::report::{write_report, ReportMetrics, ReportPlan, DEFAULT_SCENE};
 use feather_verify::snapshot_formats::ExtraSnapshots;
-use feather_verify::sweep::{summarize, write_montage, write_structure_plot, Case, SweepFile};
+use feather_verify::sweep::{montage_cases, summarize, write_montage, write_structure_plot, Case, SweepFile};
 use feather_verify::thesis::{
     judge, markdown, random_disk_noise_floor, read_claims, read_result, read_summary, Studies,
 };
@@ -161,6 +162,11 @@ enum Command {
         /// so a long sweep can be run in chunks.
         #[arg(long, conflicts_with = "summarize")]
         resume: bool,
+        /// Run nothing: copy each finished case in --out (or only --case) to
+        /// this folder, with its result and analysis and, for the cases the
+        /// montage draws, a coarse copy of the map at the comparison time.
+        #[arg(long, conflicts_with_all = ["summarize", "resume", "emit_jobs"])]
+        keep: Option<PathBuf>,
     },
     /// Time a whole step and the peak memory on a uniform periodic box of N
     /// particles (ideal gas, standard SPH, ~32 neighbours); prints one JSON line.
@@ -236,11 +242,15 @@ fn main() -> ExitCode {
             let options = CompareOptions { cost_floor, no_cost, changed_only, schemes, out };
             compare_reports(&base, &new, &tolerance, options)
         }
-        Command::Sweep { sweep, jobs, emit_jobs, case, summarize, out, threads, resume } => {
+        Command::Sweep { sweep, jobs, emit_jobs, case, summarize, out, threads, resume, keep } => {
             if let Err(code) = set_threads(threads) {
                 return code;
             }
-            match run_sweep(&sweep, jobs, emit_jobs, case, summarize, out, resume) {
+            let done = match keep {
+                Some(dest) => keep_sweep_cases(&sweep, case, out, &dest),
+                None => run_sweep(&sweep, jobs, emit_jobs, case, summarize, out, resume),
+            };
+            match done {
                 Ok(()) => ExitCode::SUCCESS,
                 Err((code, message)) => {
                     eprintln!("error: {message}");
@@ -379,6 +389,37 @@ fn run_sweep(
     if write_structure_plot(&out, &sweep.name, &cases).map_err(|e| (1, e))? {
         eprintln!("wrote {}", out.join("structure.png").display());
     }
+    Ok(())
+}
+
+/// `feather sweep --keep DEST`: copies the finished cases in `out` (all, or
+/// `only_case`) to DEST with `feather_verify::kept_case::keep_case`; errors
+/// carry the exit code (2 bad input or an unfinished --case, 1 output).
+fn keep_sweep_cases(
+    path: &std::path::Path,
+    only_case: Option<String>,
+    out: Option<PathBuf>,
+    dest: &std::path::Path,
+) -> Result<(), (u8, String)> {
+    let sweep = SweepFile::from_file(path).map_err(|e| (2, e))?;
+    let cases = sweep.cases().map_err(|e| (2, e))?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out/sweep").join(&sweep.name));
+    if let Some(name) = &only_case {
+        if !cases.iter().any(|c| &c.name == name) {
+            return Err((2, format!("--case: unknown case `{name}`")));
+        }
+    }
+    let montage: Vec<String> = montage_cases(&cases).into_iter().map(|c| c.name).collect();
+    let mut kept = 0;
+    for case in cases.iter().filter(|c| only_case.as_ref().is_none_or(|name| &c.name == name)) {
+        let with_map = montage.contains(&case.name);
+        if keep_case(&out.join(&case.name), &dest.join(&case.name), with_map).map_err(|e| (1, e))? {
+            kept += 1;
+        } else if only_case.is_some() {
+            return Err((2, format!("case {} has not finished in {}", case.name, out.display())));
+        }
+    }
+    eprintln!("kept {kept} finished cases of {} in {}", cases.len(), dest.display());
     Ok(())
 }
 
