@@ -16,6 +16,7 @@ pub mod plot;
 pub mod problem;
 pub mod problems;
 pub mod report;
+pub mod resolution_trend;
 pub mod snapshot_formats;
 pub mod study_points;
 pub mod summary;

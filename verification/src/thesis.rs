@@ -27,7 +27,7 @@ use std::path::Path;
 
 /// The quantity the structure claims are judged on: the interarm statistic at the
 /// comparison time (74.8 Myr).
-const STRUCTURE: &str = "comparison.interarm_variance";
+pub const STRUCTURE: &str = "comparison.interarm_variance";
 /// dv/dx across the arm at the comparison time.
 const SHEAR: &str = "comparison.shear_slope";
 /// L(end) / L(0); the runs end at 180 Myr.
@@ -83,7 +83,8 @@ impl CaseResult {
         self.settings.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
 
-    fn value(&self, key: &str) -> Option<f64> {
+    /// The finite value of result field `key`.
+    pub fn value(&self, key: &str) -> Option<f64> {
         self.values.iter().find(|(k, _)| k == key).map(|(_, v)| *v).filter(|v| v.is_finite())
     }
 }
@@ -333,7 +334,7 @@ const SCHEMES: [&str; 2] = ["sph", "rpsph"];
 
 /// The schemes of `cases`: sph and rpsph first, then others such as
 /// modern in order of first appearance; [`SCHEMES`] when none is named.
-fn schemes(cases: &[CaseResult]) -> Vec<String> {
+pub fn schemes(cases: &[CaseResult]) -> Vec<String> {
     let named: Vec<&str> = cases.iter().filter_map(|c| c.setting("scheme")).collect();
     if named.is_empty() {
         return SCHEMES.map(String::from).to_vec();

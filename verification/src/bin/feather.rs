@@ -199,6 +199,12 @@ enum Command {
         /// Output folder of a `feather run` of scenes/galaxy_spurs_5000k.toml.
         #[arg(long)]
         spurs: Option<PathBuf>,
+        /// Output folders of resolution sweeps of the standard scene with
+        /// controls (sweeps/resolution_standard.toml, resolution_large.toml;
+        /// repeat the flag): their trend with N and its fit, in a section of
+        /// the table and in resolution_trend.png beside --out.
+        #[arg(long)]
+        resolution_trend: Vec<PathBuf>,
         /// The claims and their criteria.
         #[arg(long, default_value = "reference_data/thesis/trends.toml")]
         trends: PathBuf,
@@ -273,8 +279,9 @@ fn main() -> ExitCode {
             println!("{}", serde_json::to_string(&point).expect("a scaling row serialises"));
             ExitCode::SUCCESS
         }
-        Command::Thesis { temperature, strength, resolution, standard, spurs, trends, out } => {
-            match thesis(temperature, strength, resolution, standard, spurs, &trends, out) {
+        Command::Thesis { temperature, strength, resolution, standard, spurs, resolution_trend, trends, out } => {
+            let studies = ThesisStudies { temperature, strength, resolution, standard, spurs, resolution_trend };
+            match thesis(studies, &trends, out) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(message) => {
                     eprintln!("error: {message}");
@@ -297,27 +304,54 @@ fn summary(metrics: &std::path::Path, readme: Option<PathBuf>) -> Result<(), Str
     std::fs::write(&path, new).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-/// `feather thesis`: reads the given studies, judges the claims, prints the table.
-fn thesis(
+/// The study folders `feather thesis` is given.
+struct ThesisStudies {
     temperature: Option<PathBuf>,
     strength: Option<PathBuf>,
     resolution: Option<PathBuf>,
     standard: Option<PathBuf>,
     spurs: Option<PathBuf>,
-    trends: &std::path::Path,
-    out: Option<PathBuf>,
-) -> Result<(), String> {
+    resolution_trend: Vec<PathBuf>,
+}
+
+/// `feather thesis`: reads the given studies, judges the claims, prints the
+/// table and, with resolution-trend sweeps, their trend below it.
+fn thesis(given: ThesisStudies, trends: &std::path::Path, out: Option<PathBuf>) -> Result<(), String> {
     let summary = |dir: Option<PathBuf>| dir.map(|d| read_summary(&d.join("summary.csv"))).transpose();
     let result = |dir: Option<PathBuf>| dir.map(|d| read_result(&d.join("result.json"))).transpose();
     let studies = Studies {
-        temperature: summary(temperature)?,
-        strength: summary(strength)?,
-        resolution: summary(resolution)?,
-        standard: result(standard)?,
-        spurs: result(spurs)?,
+        temperature: summary(given.temperature)?,
+        strength: summary(given.strength)?,
+        resolution: summary(given.resolution)?,
+        standard: result(given.standard)?,
+        spurs: result(given.spurs)?,
     };
     let claims = read_claims(trends)?;
-    let table = markdown(&claims, &judge(&studies, &random_disk_noise_floor));
+    let mut table = markdown(&claims, &judge(&studies, &random_disk_noise_floor));
+    if !given.resolution_trend.is_empty() {
+        let mut cases = Vec::new();
+        for dir in &given.resolution_trend {
+            cases.extend(read_summary(&dir.join("summary.csv"))?);
+        }
+        let found = feather_verify::resolution_trend::trends(&cases);
+        table.push_str(
+            "
+## The standard scene's structure against N
+
+",
+        );
+        table.push_str(&feather_verify::resolution_trend::markdown(&found));
+        if let Some(dir) = out.as_ref().and_then(|p| p.parent()) {
+            let plot = dir.join("resolution_trend.png");
+            if feather_verify::resolution_trend::write_plot(&plot, &found)? {
+                table.push_str(
+                    "
+![The excess and the controls against N](resolution_trend.png)
+",
+                );
+            }
+        }
+    }
     print!("{table}");
     if let Some(path) = out {
         std::fs::write(&path, &table).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
