@@ -472,8 +472,12 @@ where
 /// with the end time). Anything else would change the trajectory.
 const RESUMABLE_CHANGES: [&str; 3] = ["time.end", "time.dt_min", "output.diagnostics_interval"];
 
+/// The bounds of a domain open on both axes, which a resume may widen: there they
+/// only check that no particle is lost (the neighbour search spans the particles).
+const OPEN_DOMAIN_BOUNDS: [&str; 2] = ["domain.min", "domain.max"];
+
 /// Whether the run in `out` can continue as `scene`: the same scene but for the
-/// [`RESUMABLE_CHANGES`], with an end no earlier than before.
+/// [`RESUMABLE_CHANGES`] and a wider open domain, with an end no earlier than before.
 fn check_resumable(out: &Path, scene: &Scene) -> Result<(), RunFailure> {
     let path = out.join("used_scene.toml");
     let text = std::fs::read_to_string(&path).map_err(|e| RunFailure::Resume(format!("{}: {e}", path.display())))?;
@@ -488,14 +492,26 @@ fn check_resumable(out: &Path, scene: &Scene) -> Result<(), RunFailure> {
     let mut keys: Vec<&String> = old.iter().chain(&new).map(|(k, _)| k).collect();
     keys.sort();
     keys.dedup();
+    let bounds = |flat: &[(String, toml::Value)]| -> Option<[f64; 4]> {
+        let open = value(flat, "domain.periodic")?.as_array()?.iter().all(|p| p.as_bool() == Some(false));
+        let axis = |key: &str, k: usize| value(flat, key)?.as_array()?.get(k)?.as_float();
+        let b = [axis("domain.min", 0)?, axis("domain.min", 1)?, axis("domain.max", 0)?, axis("domain.max", 1)?];
+        open.then_some(b)
+    };
+    let widened = match (bounds(&old), bounds(&new)) {
+        (Some(a), Some(b)) => b[0] <= a[0] && b[1] <= a[1] && b[2] >= a[2] && b[3] >= a[3],
+        _ => false,
+    };
+    let may_change = |k: &str| RESUMABLE_CHANGES.contains(&k) || (widened && OPEN_DOMAIN_BOUNDS.contains(&k));
     let changed: Vec<&str> = keys
         .into_iter()
-        .filter(|k| !RESUMABLE_CHANGES.contains(&k.as_str()) && value(&old, k) != value(&new, k))
+        .filter(|k| !may_change(k.as_str()) && value(&old, k) != value(&new, k))
         .map(String::as_str)
         .collect();
     if !changed.is_empty() {
         return Err(RunFailure::Resume(format!(
-            "{} holds a run of a different scene: {} changed (a resume may change only [time] end)",
+            "{} holds a run of a different scene: {} changed (a resume may change only [time] end, \
+             and widen an open domain)",
             path.display(),
             changed.join(", ")
         )));

@@ -169,6 +169,55 @@ fn resume_checks_the_scene_and_starts_afresh_without_a_checkpoint() {
     assert_eq!(run_to(&sph, dir.path(), true).unwrap().steps_run, 0);
 }
 
+/// A small isothermal disk in the galaxy potential, in an open box of half-width `half`
+/// (the disk's initial conditions do not depend on the box).
+fn disk_scene(half: f64, end: f64) -> Scene {
+    let text = format!(
+        r#"
+name = "disk"
+[domain]
+min = [-{half}, -{half}]
+max = [{half}, {half}]
+periodic = [false, false]
+[initial_conditions]
+kind = "disk"
+particles = 400
+radius = 1.0
+[hydro]
+scheme = "sph"
+[eos]
+kind = "isothermal"
+temperature = 25000.0
+[potential]
+kind = "spiral_galaxy"
+[time]
+end = {end}
+[output]
+snapshot_interval = 0.002
+"#
+    );
+    Scene::from_toml_str(&text, "disk scene").unwrap()
+}
+
+/// A resume may widen an open domain (its bounds only check that no particle is
+/// lost), and the run goes on bit for bit; it may not narrow it.
+#[test]
+fn a_resume_may_widen_an_open_domain() {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, pieces) = (dir.path().join("whole"), dir.path().join("pieces"));
+    let uninterrupted = run_to(&disk_scene(3.0, 0.01), &whole, false).unwrap();
+    run_to(&disk_scene(3.0, 0.004), &pieces, false).unwrap();
+    match run_to(&disk_scene(2.5, 0.01), &pieces, true) {
+        Err(RunFailure::Resume(message)) => assert!(message.contains("domain.max"), "{message}"),
+        other => panic!("expected a refused resume, got {other:?}"),
+    }
+    let after = run_to(&disk_scene(30.0, 0.01), &pieces, true).unwrap();
+    assert!(after.steps_run > 5, "{} steps after the resume", after.steps_run);
+    assert_eq!(after.steps, uninterrupted.steps);
+    let last = "snapshot_0005.npz";
+    assert!(std::fs::read(whole.join(last)).unwrap() == std::fs::read(pieces.join(last)).unwrap());
+}
+
 #[test]
 fn collapsing_time_step_stops_with_particle_and_last_good_state() {
     let dir = tempfile::tempdir().unwrap();
