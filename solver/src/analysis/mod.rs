@@ -24,15 +24,19 @@
 //!   interarm structure" (figs. 3.3–3.4, 3.7–3.8, 3.13–3.14) into a number.
 //! - [`spur_spacing`], [`spur_pitch`]: spacing and pitch angle of the spurs
 //!   (fig. 3.15, sec. 3.1 and 3.6).
+//! - [`arm_offsets`]: the arm's offset from the potential minimum at each radius
+//!   (the methods' comparison of fig. 1.14, as numbers).
 //!
 //! Every function is pure: the same particles give the same numbers, whatever the
 //! number of threads.
 
+mod arms;
 mod map;
 mod shear;
 mod spurs;
 mod structure;
 
+pub use arms::{arm_offsets, ArmOffset};
 pub use map::{surface_density, surface_density_of_points, MapGrid, SurfaceDensityMap};
 pub use shear::{shear_profile, ShearBox, ShearProfile};
 pub use spurs::{

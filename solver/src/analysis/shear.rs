@@ -51,8 +51,9 @@ pub struct ShearProfile {
     /// (distance from the potential-minimum curve in kpc, positive downstream;
     /// velocity along the arm in km/s), one per particle in the box.
     pub points: Vec<(f64, f64)>,
-    /// Least-squares slope dv/dx, (km/s)/kpc; NaN with fewer than 3 particles or no
-    /// spread in x.
+    /// Least-squares slope dv/dx, (km/s)/kpc, each point weighted by its mass (as
+    /// unweighted for equal-mass particles; a grid's cells enter with their gas);
+    /// NaN with fewer than 3 particles or no spread in x.
     pub slope: f64,
     /// Least-squares value at x = 0, km/s.
     pub intercept: f64,
@@ -84,7 +85,7 @@ pub fn shear_profile(particles: &Particles, galaxy: &SpiralGalaxy, time: f64, sh
     };
     let centre = minimum_point(galaxy, shear_box.radius, shear_box.arm);
     let (along, across) = tangent_at(centre);
-    let mut points = Vec::new();
+    let (mut points, mut weights) = (Vec::new(), Vec::new());
     for i in 0..particles.len() {
         let p = rotation * particles.position[i];
         let offset = p - centre;
@@ -97,20 +98,22 @@ pub fn shear_profile(particles: &Particles, galaxy: &SpiralGalaxy, time: f64, sh
         }
         let x = wrap_pi(pattern_phase(galaxy, p)) * p.norm() * sin_i / 2.0;
         points.push((x, v.dot(&tangent_at(p).0)));
+        weights.push(particles.mass[i]);
     }
-    let (slope, intercept) = least_squares(&points);
+    let (slope, intercept) = least_squares(&points, &weights);
     ShearProfile { centre: [centre.x, centre.y], along: [along.x, along.y], points, slope, intercept }
 }
 
-/// Least-squares (slope, intercept) of y on x; NaN when undetermined.
-fn least_squares(points: &[(f64, f64)]) -> (f64, f64) {
-    let n = points.len() as f64;
-    if points.len() < 3 {
+/// Weighted least-squares (slope, intercept) of y on x; NaN when undetermined.
+fn least_squares(points: &[(f64, f64)], weights: &[f64]) -> (f64, f64) {
+    let total: f64 = weights.iter().sum();
+    if points.len() < 3 || total <= 0.0 {
         return (f64::NAN, f64::NAN);
     }
-    let (mx, my) = points.iter().fold((0.0, 0.0), |(a, b), &(x, y)| (a + x / n, b + y / n));
+    let pairs = || points.iter().zip(weights);
+    let (mx, my) = pairs().fold((0.0, 0.0), |(a, b), (&(x, y), &w)| (a + w * x / total, b + w * y / total));
     let (sxx, sxy) =
-        points.iter().fold((0.0, 0.0), |(a, b), &(x, y)| (a + (x - mx) * (x - mx), b + (x - mx) * (y - my)));
+        pairs().fold((0.0, 0.0), |(a, b), (&(x, y), &w)| (a + w * (x - mx) * (x - mx), b + w * (x - mx) * (y - my)));
     if sxx <= 0.0 {
         return (f64::NAN, f64::NAN);
     }
@@ -164,6 +167,17 @@ mod tests {
         // as Omega cos^2 i, plus the change of the tangent).
         let rigid = shear_profile(&particles, &g, t, &ShearBox { subtract_frame_rotation: true, ..sb });
         assert!((rigid.slope - (80.0 - g.pattern_speed)).abs() < 0.1 * g.pattern_speed, "{}", rigid.slope);
+    }
+
+    #[test]
+    fn points_weigh_by_their_mass() {
+        let points = [(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 30.0)];
+        let (slope, intercept) = least_squares(&points, &[1.0, 1.0, 1.0, 0.0]);
+        assert!((slope - 1.0).abs() < 1e-12 && intercept.abs() < 1e-12, "a massless point does not count");
+        let equal = least_squares(&points, &[2.0; 4]);
+        let doubled: Vec<(f64, f64)> = points.iter().chain(&points).copied().collect();
+        let repeated = least_squares(&doubled, &[1.0; 8]);
+        assert!((equal.0 - repeated.0).abs() < 1e-12 && (equal.1 - repeated.1).abs() < 1e-12);
     }
 
     #[test]
