@@ -2,6 +2,7 @@
 
 pub mod compare;
 pub mod configuration;
+pub mod crosscheck;
 pub mod csv;
 pub mod exact;
 pub mod galaxy;

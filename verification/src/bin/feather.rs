@@ -135,6 +135,23 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Set the galaxy on a grid (scripts/grid_reference.py) beside feather's runs of
+    /// the same scene: maps on one colour scale and the methods' numbers.
+    Crosscheck {
+        /// Output folders of scripts/grid_reference.py (repeat the flag).
+        #[arg(long, required = true)]
+        grid: Vec<PathBuf>,
+        /// Output folders of `feather run` on the same galaxy scene (repeat the flag).
+        #[arg(long, required = true)]
+        run: Vec<PathBuf>,
+        /// Folder for crosscheck.md, crosscheck.json and maps.png.
+        #[arg(long)]
+        out: PathBuf,
+        /// A crosscheck.json to hold the result to: exit 1 when a difference
+        /// between the first grid and the first run grew beyond its margin.
+        #[arg(long)]
+        baseline: Option<PathBuf>,
+    },
     /// Run every case of a parameter sweep over a galaxy scene and tabulate the analysis.
     Sweep {
         /// Sweep file (TOML): a base scene and lists of overrides.
@@ -248,6 +265,13 @@ fn main() -> ExitCode {
             let options = CompareOptions { cost_floor, no_cost, changed_only, schemes, out };
             compare_reports(&base, &new, &tolerance, options)
         }
+        Command::Crosscheck { grid, run, out, baseline } => match crosscheck(&grid, &run, &out, baseline) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err((code, message)) => {
+                eprintln!("error: {message}");
+                ExitCode::from(code)
+            }
+        },
         Command::Sweep { sweep, jobs, emit_jobs, case, summarize, out, threads, resume, keep } => {
             if let Err(code) = set_threads(threads) {
                 return code;
@@ -302,6 +326,50 @@ fn summary(metrics: &std::path::Path, readme: Option<PathBuf>) -> Result<(), Str
     let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let new = feather_verify::summary::replace_block(&text, &block).map_err(|e| format!("{}: {e}", path.display()))?;
     std::fs::write(&path, new).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// `feather crosscheck`; errors carry the exit code (2 bad input, 1 a grown difference or output).
+fn crosscheck(
+    grids: &[PathBuf],
+    runs: &[PathBuf],
+    out: &std::path::Path,
+    baseline: Option<PathBuf>,
+) -> Result<(), (u8, String)> {
+    use feather_verify::crosscheck::{feather_method, grid_method, grown_differences, markdown, write_maps, Method};
+    let scene_path = runs[0].join("run").join("used_scene.toml");
+    let scene = Scene::from_file(&scene_path).map_err(|e| (2, e.to_string()))?;
+    let PotentialChoice::SpiralGalaxy(parameters) = scene.potential else {
+        return Err((2, format!("{}: not a galaxy scene", scene_path.display())));
+    };
+    let galaxy = parameters.potential();
+    let mut methods = Vec::new();
+    for dir in grids {
+        methods.push(grid_method(dir, &galaxy).map_err(|e| (2, e))?);
+    }
+    for dir in runs {
+        methods.push(feather_method(dir, &galaxy).map_err(|e| (2, e))?);
+    }
+    std::fs::create_dir_all(out).map_err(|e| (1, format!("cannot create {}: {e}", out.display())))?;
+    let table = markdown(&methods);
+    print!("{table}");
+    let write = |name: &str, text: &str| {
+        std::fs::write(out.join(name), text).map_err(|e| (1, format!("cannot write {}: {e}", out.join(name).display())))
+    };
+    write("crosscheck.md", &table)?;
+    write("crosscheck.json", &(serde_json::to_string_pretty(&methods).map_err(|e| (1, e.to_string()))? + "\n"))?;
+    let (grid_dirs, run_dirs): (Vec<&std::path::Path>, Vec<&std::path::Path>) =
+        (grids.iter().map(PathBuf::as_path).collect(), runs.iter().map(PathBuf::as_path).collect());
+    write_maps(&out.join("maps.png"), &grid_dirs, &run_dirs, &methods, &galaxy).map_err(|e| (1, e))?;
+    if let Some(path) = baseline {
+        let text = std::fs::read_to_string(&path).map_err(|e| (2, format!("cannot read {}: {e}", path.display())))?;
+        let before: Vec<Method> = serde_json::from_str(&text).map_err(|e| (2, format!("{}: {e}", path.display())))?;
+        let grown = grown_differences(&before, &methods);
+        if !grown.is_empty() {
+            return Err((1, format!("the methods moved apart against {}: {}", path.display(), grown.join("; "))));
+        }
+        eprintln!("no grid-feather difference grew against {}", path.display());
+    }
+    Ok(())
 }
 
 /// The study folders `feather thesis` is given.
