@@ -34,7 +34,9 @@ density is not finite.
 Output, in --out: `grid_NNNN.npz` at the scene's snapshot times (pattern frame: `sigma`,
 `vx`, `vy`, shape (ny, nx), row 0 at y_min; `extent` = [x_min, x_max, y_min, y_max] kpc;
 `time_myr`), `series.csv` (t, mass, L_z in the inertial frame, fallbacks, floored cells)
-and `provenance.json` (versions, command, scene and script hashes, counts, wall time).
+and `provenance.json` (versions, command, scene and script hashes, counts, wall time). After
+every snapshot the state goes to `checkpoint.npz`; with --resume a run continues from it (the
+scene's end may be later), so a long run is made in chunks.
 
 With --tubes, instead: the isothermal Riemann problems of TUBES along x and along y on
 strips of --cells cells, without sources, to TUBE_TIME; `tubes.csv` holds the profiles,
@@ -299,12 +301,38 @@ def run_galaxy(args, root):
     interval, end = scene["snapshot_interval"], scene["end"]
     # The snapshot times of a feather run: every interval before the end, and the end.
     times = [k * interval for k in range(int(math.ceil(end / interval))) if k * interval < end] + [end]
-    series = open(out / "series.csv", "w", newline="")
-    rows = csv.writer(series)
-    rows.writerow(["time_myr", "mass", "angular_momentum", "fallbacks", "floored_cells", "floored_mass"])
+    # What must not change across a resume: everything but the end time.
+    settings = {**{key: value for key, value in scene.items() if key != "end"}, "cells": n, "half_width": L,
+                "limiter": args.limiter, "riemann_solver": rp_hash}
+    checkpoint_path = out / "checkpoint.npz"
+    first, steps_offset, wall_before = 0, 0, 0.0
+    if args.resume and checkpoint_path.exists():
+        saved = np.load(checkpoint_path)
+        if json.loads(str(saved["settings"])) != json.loads(json.dumps(settings)):
+            sys.exit(f"{checkpoint_path} holds a run with other settings than {settings}; only the end may change")
+        state.q[...] = saved["q"]
+        solution.t = float(saved["t"])
+        # The step controller's state: the next step is dt times cfl_desired over the last CFL number.
+        solver.dt = float(saved["dt"])
+        solver.dt_old = float(saved["dt_old"])
+        solver.cfl.set_global_max(float(saved["cfl"]))
+        rp.counters.fallbacks = int(saved["fallbacks"])
+        counts.floored_cells, counts.floored_mass = int(saved["floored_cells"]), float(saved["floored_mass"])
+        first, steps_offset, wall_before = int(saved["index"]) + 1, int(saved["steps"]), float(saved["wall_seconds"])
+        kept = (out / "series.csv").read_text().splitlines()[: first + 1]
+        (out / "series.csv").write_text("\n".join(kept) + "\n")
+        print(f"resumed at t = {solution.t / MYR:.2f} Myr from {checkpoint_path}", flush=True)
+        series = open(out / "series.csv", "a", newline="")
+        rows = csv.writer(series, lineterminator="\n")
+    else:
+        series = open(out / "series.csv", "w", newline="")
+        rows = csv.writer(series, lineterminator="\n")
+        rows.writerow(["time_myr", "mass", "angular_momentum", "fallbacks", "floored_cells", "floored_mass"])
     started = time.time()
-    steps_before = 0
+    steps_before = steps_offset
     for k, t_out in enumerate(times):
+        if k < first:
+            continue
         fallbacks = evolve(solver, solution, t_out, dt_first, rp) if t_out > 0.0 else 0
         q = solution.state.q
         sigma, vx, vy = q[0], q[1] / q[0], q[2] / q[0]
@@ -321,7 +349,23 @@ def run_galaxy(args, root):
         )
         rows.writerow([t_out / MYR, mass, lz, fallbacks, counts.floored_cells, counts.floored_mass])
         series.flush()
-        steps = solver.status["numsteps"]
+        steps = steps_offset + solver.status["numsteps"]
+        np.savez(
+            out / "checkpoint.tmp.npz",
+            q=solution.state.q,
+            t=np.array(solution.t),
+            dt=np.array(solver.dt),
+            dt_old=np.array(solver.dt_old if solver.dt_old is not None else solver.dt),
+            cfl=np.array(solver.cfl.get_cached_max()),
+            index=np.array(k),
+            steps=np.array(steps),
+            fallbacks=np.array(fallbacks),
+            floored_cells=np.array(counts.floored_cells),
+            floored_mass=np.array(counts.floored_mass),
+            wall_seconds=np.array(wall_before + time.time() - started),
+            settings=np.array(json.dumps(settings)),
+        )
+        (out / "checkpoint.tmp.npz").replace(checkpoint_path)
         print(f"t = {t_out / MYR:7.2f} Myr: {steps} steps (+{steps - steps_before}), mass {mass:.6f}, "
               f"L {lz:.6f}, fallbacks {fallbacks}, floored cells {counts.floored_cells}", flush=True)
         steps_before = steps
@@ -346,11 +390,11 @@ def run_galaxy(args, root):
         "min_density_fraction_of_outside": MIN_DENSITY,
         "limiter": args.limiter,
         "cfl_desired": solver.cfl_desired,
-        "steps": solver.status["numsteps"],
+        "steps": steps_offset + solver.status["numsteps"],
         "riemann_fallbacks": int(rp.counters.fallbacks),
         "floored_cells": counts.floored_cells,
         "floored_mass": counts.floored_mass,
-        "wall_seconds": time.time() - started,
+        "wall_seconds": wall_before + time.time() - started,
     }
     (out / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
 
@@ -389,7 +433,7 @@ def run_tubes(args, root):
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "tubes.csv", "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(names)
         for row in zip(*columns):
             w.writerow([f"{v:.10e}" for v in row])
@@ -418,6 +462,7 @@ def main():
         default="minmod",
         help="wave limiter; MC's steeper arms leave near-vacuum cells between them at 128^2",
     )
+    parser.add_argument("--resume", action="store_true", help="continue from --out's checkpoint (the end may be later)")
     parser.add_argument("--tubes", action="store_true", help="the Riemann-problem tests instead of a galaxy")
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
