@@ -65,6 +65,8 @@ import tomllib
 
 import numpy as np
 
+from standard_galaxy import STANDARD_POTENTIAL
+
 MYR = 1.02271e-3
 BOLTZMANN_OVER_HYDROGEN_MASS = 1.380649e-23 / 1.6735575e-27
 # Width of the tanh that smooths the disk's edge, kpc (about two cells of the 512^2 grid).
@@ -76,16 +78,6 @@ MIN_DENSITY = 1e-3
 # The time step may fall, on average over an output interval, to this fraction of the
 # first one before the run stops.
 STEP_COLLAPSE = 1e-3
-# The standard galaxy (SPEC.md section 6), for the keys a scene leaves out.
-STANDARD_POTENTIAL = {
-    "core_radius": 1.0,
-    "v_max": 220.0,
-    "pitch_angle_deg": 10.0,
-    "strength": 0.1,
-    "reference_radius": 0.9,
-    "pattern_speed": 26.1,
-    "ramp_time": 0.0,
-}
 # Riemann problems (rho_l, u_l, rho_r, u_r, c): a shock and rarefaction pair, two shocks,
 # two rarefactions, and a strong shock into a dense medium.
 TUBES = [(1.0, 0.0, 0.25, 0.0, 1.0), (1.0, 1.5, 1.0, -1.5, 1.0), (1.0, -1.0, 1.0, 1.0, 1.0), (0.1, 2.0, 1.0, 0.0, 1.0)]
@@ -178,6 +170,7 @@ def read_scene(path):
         sound_speed = float(eos["sound_speed"])
     else:
         sound_speed = sound_speed_of_temperature(float(eos["temperature"]))
+    # The standard galaxy's parameters for the keys a scene leaves out.
     potential = dict(scene.get("potential", {}))
     if potential.pop("kind", None) != "spiral_galaxy":
         sys.exit(f"{path}: the grid reference needs the spiral galaxy potential")

@@ -57,21 +57,13 @@ import sys
 
 import rebound
 
+from standard_galaxy import STANDARD_POTENTIAL
+
 # Must match scripts/requirements-rebound.txt.
 REBOUND_VERSION = "5.2.2"
 
 SCHEMA = "feather-orbit-reference/1"
 
-# SPEC.md section 6 standard parameters (pitch angle in degrees, pattern speed in km/s/kpc).
-STANDARD_POTENTIAL = {
-    "core_radius": 1.0,
-    "v_max": 220.0,
-    "pitch_angle_deg": 10.0,
-    "strength": 0.1,
-    "reference_radius": 0.9,
-    "pattern_speed": 26.1,
-    "ramp_time": 0.0,
-}
 
 START_RADIUS = 4.0
 ORBITS = 10
