@@ -239,6 +239,8 @@ def run_galaxy(args, root):
 
     rp, rp_hash = build_riemann_module(root)
     scene = read_scene(args.scene)
+    if args.strength is not None:
+        scene["potential"]["strength"] = args.strength
     galaxy = Galaxy(scene["potential"])
     galaxy.check_gradient()
     c = scene["sound_speed"]
@@ -455,6 +457,7 @@ def main():
         default="minmod",
         help="wave limiter; MC's steeper arms leave near-vacuum cells between them at 128^2",
     )
+    parser.add_argument("--strength", type=float, help="the spiral's eps0 instead of the scene's (0: the control)")
     parser.add_argument("--resume", action="store_true", help="continue from --out's checkpoint (the end may be later)")
     parser.add_argument("--tubes", action="store_true", help="the Riemann-problem tests instead of a galaxy")
     parser.add_argument("--out", required=True)

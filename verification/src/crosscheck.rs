@@ -45,6 +45,10 @@ pub struct Numbers {
     /// The method's resolution: the grid's cell, or the median smoothing length of
     /// the particles in the analysis annulus, kpc.
     pub resolution_kpc: f64,
+    /// The interarm statistic of the method's control (the same run with
+    /// eps0 = 0) at this time, when one was given: the method's own noise.
+    #[serde(default)]
+    pub control_variance: Option<f64>,
 }
 
 /// A method's run: its label and numbers per snapshot.
@@ -134,6 +138,7 @@ pub fn grid_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, String> 
             shear_slope: shear.slope,
             l_over_l0: series[1][row] / l0,
             resolution_kpc: snapshot.map.grid.dx(),
+            control_variance: None,
         });
     }
     if snapshots.is_empty() {
@@ -183,6 +188,7 @@ pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, Strin
             shear_slope: analysis[1][k],
             l_over_l0: analysis[2][k],
             resolution_kpc: annulus_smoothing_length(&particles),
+            control_variance: None,
         });
     }
     let particles = feather::io::output::read_snapshot(&dir.join("run/snapshot_0000.npz"))
@@ -190,6 +196,35 @@ pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, Strin
         .0
         .len();
     Ok(Method { label: format!("feather N = {particles}"), snapshots })
+}
+
+/// (time in Myr, interarm statistic) of a grid control's snapshots.
+pub fn grid_control(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Vec<(f64, f64)>, String> {
+    let mut out = Vec::new();
+    for k in 0.. {
+        let path = dir.join(format!("grid_{k:04}.npz"));
+        if !path.exists() {
+            break;
+        }
+        let snapshot = read_grid_snapshot(&path)?;
+        out.push((snapshot.time_myr, map_numbers(&resampled(&snapshot.map), galaxy).2));
+    }
+    Ok(out)
+}
+
+/// (time in Myr, interarm statistic) of a feather control's `analysis.csv` (a run
+/// folder, or one kept in `results/`).
+pub fn run_control(dir: &Path) -> Result<Vec<(f64, f64)>, String> {
+    let columns = read_columns(&dir.join("analysis.csv"), &["time_myr", "interarm_variance"])?;
+    Ok(columns[0].iter().copied().zip(columns[1].iter().copied()).collect())
+}
+
+/// Sets each snapshot's control statistic from `control` at the same time.
+pub fn add_control(method: &mut Method, control: &[(f64, f64)]) {
+    for snapshot in &mut method.snapshots {
+        snapshot.control_variance =
+            control.iter().find(|(t, _)| (t - snapshot.time_myr).abs() < SAME_TIME_MYR).map(|c| c.1);
+    }
 }
 
 /// The snapshot of `method` at `time_myr`.
@@ -227,6 +262,13 @@ pub fn markdown(methods: &[Method]) -> String {
             let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
         };
         line(&mut md, "interarm statistic", &|n| format!("{:.4}", n.interarm_variance));
+        if rows.iter().any(|n| n.control_variance.is_some()) {
+            let control = |n: &Numbers| n.control_variance.map_or("-".to_string(), |c| format!("{c:.2e}"));
+            line(&mut md, "interarm statistic of the control (eps0 = 0)", &control);
+            let excess =
+                |n: &Numbers| n.control_variance.map_or("-".to_string(), |c| format!("{:.4}", n.interarm_variance - c));
+            line(&mut md, "excess over the control", &excess);
+        }
         line(&mut md, "arm contrast", &|n| format!("{:.2}", n.arm_contrast));
         line(&mut md, "shear dv/dx ((km/s)/kpc)", &|n| format!("{:.0}", n.shear_slope));
         line(&mut md, "L / L0", &|n| format!("{:.4}", n.l_over_l0));
@@ -406,13 +448,21 @@ mod tests {
             shear_slope: 50.0,
             l_over_l0: 0.9,
             resolution_kpc: 0.02,
+            control_variance: None,
         };
         let grid = Method { label: "grid 8^2".into(), snapshots: [0.0, 74.8, 149.6].map(numbers).to_vec() };
         let sph = Method { label: "feather N = 9".into(), snapshots: [0.0, 74.8, 149.6, 180.0].map(numbers).to_vec() };
         assert_eq!(key_times(&[grid.clone(), sph.clone()]), [74.8, 149.6]);
-        let md = markdown(&[grid, sph]);
+        let md = markdown(&[grid.clone(), sph.clone()]);
         assert!(md.contains("### t = 74.8 Myr") && md.contains("| L / L0 | 0.9000 | 0.9000 |"), "{md}");
         assert!(md.contains("grid 8^2 against feather N = 9: 0 pc, within"), "{md}");
+        let mut with_control = sph.clone();
+        add_control(&mut with_control, &[(74.8, 0.001), (180.0, 0.002)]);
+        assert_eq!(with_control.snapshots[1].control_variance, Some(0.001));
+        assert_eq!(with_control.snapshots[2].control_variance, None, "no control at 149.6 Myr");
+        let md = markdown(&[grid, with_control]);
+        assert!(md.contains("| interarm statistic of the control (eps0 = 0) | - | 1.00e-3 |"), "{md}");
+        assert!(md.contains("| excess over the control | - | 0.0990 |"), "{md}");
     }
 
     #[test]
@@ -425,6 +475,7 @@ mod tests {
             shear_slope: 50.0,
             l_over_l0: 0.9,
             resolution_kpc: 0.02,
+            control_variance: None,
         };
         let pair = |grid: f64, sph: f64| {
             vec![

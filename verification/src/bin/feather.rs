@@ -151,6 +151,13 @@ enum Command {
         /// between the first grid and the first run grew beyond its margin.
         #[arg(long)]
         baseline: Option<PathBuf>,
+        /// The first grid's control: scripts/grid_reference.py --strength 0.
+        #[arg(long)]
+        control_grid: Option<PathBuf>,
+        /// The first run's control (eps0 = 0): a run folder, or one kept in
+        /// results/, with its analysis.csv.
+        #[arg(long)]
+        control_run: Option<PathBuf>,
     },
     /// Run every case of a parameter sweep over a galaxy scene and tabulate the analysis.
     Sweep {
@@ -265,13 +272,15 @@ fn main() -> ExitCode {
             let options = CompareOptions { cost_floor, no_cost, changed_only, schemes, out };
             compare_reports(&base, &new, &tolerance, options)
         }
-        Command::Crosscheck { grid, run, out, baseline } => match crosscheck(&grid, &run, &out, baseline) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err((code, message)) => {
-                eprintln!("error: {message}");
-                ExitCode::from(code)
+        Command::Crosscheck { grid, run, out, baseline, control_grid, control_run } => {
+            match crosscheck(&grid, &run, &out, baseline, [control_grid, control_run]) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err((code, message)) => {
+                    eprintln!("error: {message}");
+                    ExitCode::from(code)
+                }
             }
-        },
+        }
         Command::Sweep { sweep, jobs, emit_jobs, case, summarize, out, threads, resume, keep } => {
             if let Err(code) = set_threads(threads) {
                 return code;
@@ -329,13 +338,18 @@ fn summary(metrics: &std::path::Path, readme: Option<PathBuf>) -> Result<(), Str
 }
 
 /// `feather crosscheck`; errors carry the exit code (2 bad input, 1 a grown difference or output).
+/// `controls`: the first grid's and the first run's eps0 = 0 runs, if given.
 fn crosscheck(
     grids: &[PathBuf],
     runs: &[PathBuf],
     out: &std::path::Path,
     baseline: Option<PathBuf>,
+    controls: [Option<PathBuf>; 2],
 ) -> Result<(), (u8, String)> {
-    use feather_verify::crosscheck::{feather_method, grid_method, grown_differences, markdown, write_maps, Method};
+    use feather_verify::crosscheck::{
+        add_control, feather_method, grid_control, grid_method, grown_differences, markdown, run_control, write_maps,
+        Method,
+    };
     let scene_path = runs[0].join("run").join("used_scene.toml");
     let scene = Scene::from_file(&scene_path).map_err(|e| (2, e.to_string()))?;
     let PotentialChoice::SpiralGalaxy(parameters) = scene.potential else {
@@ -348,6 +362,13 @@ fn crosscheck(
     }
     for dir in runs {
         methods.push(feather_method(dir, &galaxy).map_err(|e| (2, e))?);
+    }
+    let [control_grid, control_run] = controls;
+    if let Some(dir) = control_grid {
+        add_control(&mut methods[0], &grid_control(&dir, &galaxy).map_err(|e| (2, e))?);
+    }
+    if let Some(dir) = control_run {
+        add_control(&mut methods[grids.len()], &run_control(&dir).map_err(|e| (2, e))?);
     }
     std::fs::create_dir_all(out).map_err(|e| (1, format!("cannot create {}: {e}", out.display())))?;
     let table = markdown(&methods);
