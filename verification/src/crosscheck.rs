@@ -112,16 +112,17 @@ fn cell_particles(snapshot: &GridSnapshot, galaxy: &SpiralGalaxy, time: f64) -> 
     Particles::new(position, velocity, mass, vec![g.dx(); n], vec![0.0; n])
 }
 
+/// `grid_0000.npz`, `grid_0001.npz`, ... of the grid run in `dir`, up to the first missing.
+fn grid_snapshot_paths(dir: &Path) -> Vec<std::path::PathBuf> {
+    (0..).map(|k| dir.join(format!("grid_{k:04}.npz"))).take_while(|path| path.exists()).collect()
+}
+
 /// The grid run in `dir`: every `grid_NNNN.npz` with `series.csv`'s L/L0.
 pub fn grid_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, String> {
     let series = read_columns(&dir.join("series.csv"), &["time_myr", "angular_momentum"])?;
     let l0 = *series[1].first().ok_or_else(|| format!("{}: series.csv is empty", dir.display()))?;
     let mut snapshots = Vec::new();
-    for k in 0.. {
-        let path = dir.join(format!("grid_{k:04}.npz"));
-        if !path.exists() {
-            break;
-        }
+    for path in grid_snapshot_paths(dir) {
         let snapshot = read_grid_snapshot(&path)?;
         let time = snapshot.time_myr * crate::galaxy::MYR;
         let (arm_offsets, arm_contrast, interarm_variance) = map_numbers(&resampled(&snapshot.map), galaxy);
@@ -200,16 +201,13 @@ pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, Strin
 
 /// (time in Myr, interarm statistic) of a grid control's snapshots.
 pub fn grid_control(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Vec<(f64, f64)>, String> {
-    let mut out = Vec::new();
-    for k in 0.. {
-        let path = dir.join(format!("grid_{k:04}.npz"));
-        if !path.exists() {
-            break;
-        }
-        let snapshot = read_grid_snapshot(&path)?;
-        out.push((snapshot.time_myr, map_numbers(&resampled(&snapshot.map), galaxy).2));
-    }
-    Ok(out)
+    grid_snapshot_paths(dir)
+        .iter()
+        .map(|path| {
+            let snapshot = read_grid_snapshot(path)?;
+            Ok((snapshot.time_myr, map_numbers(&resampled(&snapshot.map), galaxy).2))
+        })
+        .collect()
 }
 
 /// (time in Myr, interarm statistic) of a feather control's `analysis.csv` (a run
