@@ -69,13 +69,12 @@ struct GridSnapshot {
 fn read_grid_snapshot(path: &Path) -> Result<GridSnapshot, String> {
     let map = CaseMap::read(path)?;
     let read = |name: &str| read_f64(path, name).map(|a| a.1).map_err(|e| format!("{}: {e}", path.display()));
-    let [x_min, x_max, y_min, y_max] = map.extent;
-    let grid = MapGrid { x_min, x_max, y_min, y_max, nx: map.nx, ny: map.ny };
     let (vx, vy) = (read("vx")?, read("vy")?);
     if vx.len() != map.sigma.len() || vy.len() != map.sigma.len() {
         return Err(format!("{}: vx, vy and sigma differ in size", path.display()));
     }
-    Ok(GridSnapshot { map: SurfaceDensityMap { grid, values: map.sigma }, vx, vy, time_myr: map.time_myr })
+    let time_myr = map.time_myr;
+    Ok(GridSnapshot { map: map.surface_density(), vx, vy, time_myr })
 }
 
 /// `map` on the analysis grid, by bilinear interpolation (0 outside its cell centres).
@@ -173,11 +172,8 @@ pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, Strin
     let analysis = read_columns(&dir.join("analysis.csv"), &columns)?;
     let mut snapshots = Vec::new();
     for (k, &time_myr) in analysis[0].iter().enumerate() {
-        let map = CaseMap::read(&dir.join(format!("map_{k:04}.npz")))?;
-        let [x_min, x_max, y_min, y_max] = map.extent;
-        let grid = MapGrid { x_min, x_max, y_min, y_max, nx: map.nx, ny: map.ny };
-        let (arm_offsets, arm_contrast, interarm_variance) =
-            map_numbers(&SurfaceDensityMap { grid, values: map.sigma }, galaxy);
+        let map = CaseMap::read(&dir.join(format!("map_{k:04}.npz")))?.surface_density();
+        let (arm_offsets, arm_contrast, interarm_variance) = map_numbers(&map, galaxy);
         let path = dir.join("run").join(format!("snapshot_{k:04}.npz"));
         let (particles, _, _) =
             feather::io::output::read_snapshot(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -326,13 +322,8 @@ pub fn write_maps(
         }
         for (dir, method) in run_dirs.iter().zip(&methods[grid_dirs.len()..]) {
             let k = method.snapshots.iter().position(|s| (s.time_myr - time).abs() < SAME_TIME_MYR).unwrap_or(0);
-            let map = CaseMap::read(&dir.join(format!("map_{k:04}.npz")))?;
-            let [x_min, x_max, y_min, y_max] = map.extent;
-            let grid = MapGrid { x_min, x_max, y_min, y_max, nx: map.nx, ny: map.ny };
-            maps.push((
-                format!("{}, {time:.1} Myr", method.label),
-                image(SurfaceDensityMap { grid, values: map.sigma }),
-            ));
+            let map = CaseMap::read(&dir.join(format!("map_{k:04}.npz")))?.surface_density();
+            maps.push((format!("{}, {time:.1} Myr", method.label), image(map)));
         }
     }
     let overlays = minimum_curves(galaxy, 0.3, 6.0, 400);

@@ -3,6 +3,7 @@
 //! time, so a study run in chunks can draw its montage again without the
 //! scratch folder that holds the full maps and snapshots.
 
+use feather::analysis::{MapGrid, SurfaceDensityMap};
 use feather::io::npz::{read_f64, NpzWriter};
 use std::path::Path;
 
@@ -48,6 +49,12 @@ impl CaseMap {
             w.finish()
         };
         write().map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+
+    /// The map as the analysis takes it.
+    pub fn surface_density(self) -> SurfaceDensityMap {
+        let [x_min, x_max, y_min, y_max] = self.extent;
+        SurfaceDensityMap { grid: MapGrid { x_min, x_max, y_min, y_max, nx: self.nx, ny: self.ny }, values: self.sigma }
     }
 
     /// The map with each `factor` x `factor` block of pixels replaced by its
