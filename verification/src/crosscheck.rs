@@ -166,7 +166,8 @@ fn annulus_smoothing_length(particles: &Particles) -> f64 {
 }
 
 /// feather's galaxy run in `dir` (`feather run` of a galaxy scene): its maps,
-/// `analysis.csv` and snapshots.
+/// `analysis.csv` and snapshots, labelled with the scene's name (which says the
+/// scheme, as in `galaxy_standard_modern`) and N.
 pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, String> {
     let columns = ["time_myr", "shear_slope_km_s_kpc", "l_over_l0"];
     let analysis = read_columns(&dir.join("analysis.csv"), &columns)?;
@@ -192,7 +193,9 @@ pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, Strin
         .map_err(|e| format!("{}: {e}", dir.display()))?
         .0
         .len();
-    Ok(Method { label: format!("feather N = {particles}"), snapshots })
+    let scene_path = dir.join("run/used_scene.toml");
+    let scene = feather::scene::Scene::from_file(&scene_path).map_err(|e| format!("{}: {e}", scene_path.display()))?;
+    Ok(Method { label: format!("feather {}, N = {particles}", scene.name), snapshots })
 }
 
 /// (time in Myr, interarm statistic) of a grid control's snapshots.
@@ -275,7 +278,14 @@ pub fn markdown(methods: &[Method]) -> String {
         md.push('\n');
     }
     md.push_str(&arm_agreement(methods));
+    md.push_str(&pair_differences(methods));
     md
+}
+
+/// Every (grid, feather run) pair of `methods`.
+fn grid_feather_pairs(methods: &[Method]) -> Vec<(&Method, &Method)> {
+    let (grids, particles): (Vec<&Method>, Vec<&Method>) = methods.iter().partition(|m| m.label.starts_with("grid"));
+    grids.iter().flat_map(|&grid| particles.iter().map(move |&sph| (grid, sph))).collect()
 }
 
 /// Per grid-feather pair at the time nearest 74.8 Myr: the largest difference of
@@ -283,22 +293,47 @@ pub fn markdown(methods: &[Method]) -> String {
 fn arm_agreement(methods: &[Method]) -> String {
     let Some(&time) = key_times(methods).first() else { return String::new() };
     let mut md = format!("Arm position at t = {time:.1} Myr, the largest difference over R = 1-2.5 kpc:\n\n");
-    let (grids, particles): (Vec<&Method>, Vec<&Method>) = methods.iter().partition(|m| m.label.starts_with("grid"));
-    for grid in &grids {
-        for sph in &particles {
-            let (Some(a), Some(b)) = (at(grid, time), at(sph, time)) else { continue };
-            let largest = a.arm_offsets.iter().zip(&b.arm_offsets).map(|(x, y)| (x.1 - y.1).abs()).fold(0.0, f64::max);
-            let resolution = a.resolution_kpc.max(b.resolution_kpc);
-            let verdict = if largest <= resolution { "within" } else { "**beyond**" };
-            let _ = writeln!(
-                md,
-                "- {} against {}: {:.0} pc, {verdict} the larger resolution {:.0} pc.",
-                grid.label,
-                sph.label,
-                1e3 * largest,
-                1e3 * resolution
-            );
-        }
+    for (grid, sph) in grid_feather_pairs(methods) {
+        let (Some(a), Some(b)) = (at(grid, time), at(sph, time)) else { continue };
+        let largest = a.arm_offsets.iter().zip(&b.arm_offsets).map(|(x, y)| (x.1 - y.1).abs()).fold(0.0, f64::max);
+        let resolution = a.resolution_kpc.max(b.resolution_kpc);
+        let verdict = if largest <= resolution { "within" } else { "**beyond**" };
+        let _ = writeln!(
+            md,
+            "- {} against {}: {:.0} pc, {verdict} the larger resolution {:.0} pc.",
+            grid.label,
+            sph.label,
+            1e3 * largest,
+            1e3 * resolution
+        );
+    }
+    md
+}
+
+/// Per grid-feather pair: grid minus feather in the shear and L/L0 at the last key
+/// time, and the largest L/L0 difference over the pair's shared snapshots, so that
+/// a reader sees whether a difference shrinks as either method is refined.
+fn pair_differences(methods: &[Method]) -> String {
+    let Some(&last) = key_times(methods).last() else { return String::new() };
+    let mut md = format!(
+        "\nGrid minus feather at t = {last:.1} Myr, and the largest L / L0 difference over the shared snapshots:\n\n\
+         | grid | feather | shear dv/dx ((km/s)/kpc) | L / L0 | largest L / L0 difference |\n|---|---|---:|---:|---:|\n"
+    );
+    for (grid, sph) in grid_feather_pairs(methods) {
+        let (Some(a), Some(b)) = (at(grid, last), at(sph, last)) else { continue };
+        let largest = grid
+            .snapshots
+            .iter()
+            .filter_map(|s| Some((s.l_over_l0 - at(sph, s.time_myr)?.l_over_l0).abs()))
+            .fold(0.0, f64::max);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:+.0} | {:+.4} | {largest:.4} |",
+            grid.label,
+            sph.label,
+            a.shear_slope - b.shear_slope,
+            a.l_over_l0 - b.l_over_l0
+        );
     }
     md
 }
@@ -440,11 +475,14 @@ mod tests {
             control_variance: None,
         };
         let grid = Method { label: "grid 8^2".into(), snapshots: [0.0, 74.8, 149.6].map(numbers).to_vec() };
-        let sph = Method { label: "feather N = 9".into(), snapshots: [0.0, 74.8, 149.6, 180.0].map(numbers).to_vec() };
+        let mut sph =
+            Method { label: "feather g, N = 9".into(), snapshots: [0.0, 74.8, 149.6, 180.0].map(numbers).to_vec() };
+        (sph.snapshots[0].l_over_l0, sph.snapshots[2].shear_slope) = (0.8, 40.0);
         assert_eq!(key_times(&[grid.clone(), sph.clone()]), [74.8, 149.6]);
         let md = markdown(&[grid.clone(), sph.clone()]);
         assert!(md.contains("### t = 74.8 Myr") && md.contains("| L / L0 | 0.9000 | 0.9000 |"), "{md}");
-        assert!(md.contains("grid 8^2 against feather N = 9: 0 pc, within"), "{md}");
+        assert!(md.contains("grid 8^2 against feather g, N = 9: 0 pc, within"), "{md}");
+        assert!(md.contains("| grid 8^2 | feather g, N = 9 | +10 | +0.0000 | 0.1000 |"), "{md}");
         let mut with_control = sph.clone();
         add_control(&mut with_control, &[(74.8, 0.001), (180.0, 0.002)]);
         assert_eq!(with_control.snapshots[1].control_variance, Some(0.001));
@@ -469,7 +507,7 @@ mod tests {
         let pair = |grid: f64, sph: f64| {
             vec![
                 Method { label: "grid 8^2".into(), snapshots: vec![numbers(grid)] },
-                Method { label: "feather N = 9".into(), snapshots: vec![numbers(sph)] },
+                Method { label: "feather g, N = 9".into(), snapshots: vec![numbers(sph)] },
             ]
         };
         let baseline = pair(3.0, 2.0);

@@ -151,13 +151,14 @@ enum Command {
         /// between the first grid and the first run grew beyond its margin.
         #[arg(long)]
         baseline: Option<PathBuf>,
-        /// The first grid's control: scripts/grid_reference.py --strength 0.
+        /// A grid's control, scripts/grid_reference.py --strength 0 (repeat the
+        /// flag): the k-th belongs to the k-th --grid.
         #[arg(long)]
-        control_grid: Option<PathBuf>,
-        /// The first run's control (eps0 = 0): a run folder, or one kept in
-        /// results/, with its analysis.csv.
+        control_grid: Vec<PathBuf>,
+        /// A run's control (eps0 = 0), a run folder or one kept in results/ with
+        /// its analysis.csv (repeat the flag): the k-th belongs to the k-th --run.
         #[arg(long)]
-        control_run: Option<PathBuf>,
+        control_run: Vec<PathBuf>,
     },
     /// Run every case of a parameter sweep over a galaxy scene and tabulate the analysis.
     Sweep {
@@ -338,13 +339,13 @@ fn summary(metrics: &std::path::Path, readme: Option<PathBuf>) -> Result<(), Str
 }
 
 /// `feather crosscheck`; errors carry the exit code (2 bad input, 1 a grown difference or output).
-/// `controls`: the first grid's and the first run's eps0 = 0 runs, if given.
+/// `controls`: the grids' and the runs' eps0 = 0 runs, in the order of `grids` and `runs`.
 fn crosscheck(
     grids: &[PathBuf],
     runs: &[PathBuf],
     out: &std::path::Path,
     baseline: Option<PathBuf>,
-    controls: [Option<PathBuf>; 2],
+    controls: [Vec<PathBuf>; 2],
 ) -> Result<(), (u8, String)> {
     use feather_verify::crosscheck::{
         add_control, feather_method, grid_control, grid_method, grown_differences, markdown, run_control, write_maps,
@@ -363,12 +364,15 @@ fn crosscheck(
     for dir in runs {
         methods.push(feather_method(dir, &galaxy).map_err(|e| (2, e))?);
     }
-    let [control_grid, control_run] = controls;
-    if let Some(dir) = control_grid {
-        add_control(&mut methods[0], &grid_control(&dir, &galaxy).map_err(|e| (2, e))?);
+    let [control_grids, control_runs] = controls;
+    if control_grids.len() > grids.len() || control_runs.len() > runs.len() {
+        return Err((2, "more --control-grid or --control-run than --grid or --run".to_string()));
     }
-    if let Some(dir) = control_run {
-        add_control(&mut methods[grids.len()], &run_control(&dir).map_err(|e| (2, e))?);
+    for (method, dir) in methods.iter_mut().zip(&control_grids) {
+        add_control(method, &grid_control(dir, &galaxy).map_err(|e| (2, e))?);
+    }
+    for (method, dir) in methods[grids.len()..].iter_mut().zip(&control_runs) {
+        add_control(method, &run_control(dir).map_err(|e| (2, e))?);
     }
     std::fs::create_dir_all(out).map_err(|e| (1, format!("cannot create {}: {e}", out.display())))?;
     let table = markdown(&methods);
