@@ -167,6 +167,36 @@ impl SchemeConfig {
         self.to_string()
     }
 
+    /// The name in case names and tables: `modern` for [`MODERN`], [`Self::name`] otherwise.
+    pub fn label(&self) -> String {
+        if Self::parse(MODERN).is_ok_and(|modern| modern == *self) {
+            "modern".to_string()
+        } else {
+            self.name()
+        }
+    }
+
+    /// The configuration a `scene` runs: what [`Self::configure`] would have set
+    /// to give its formulation, kernel, N_av, conductivity, viscosity switch and
+    /// smoothing rule.
+    pub fn of_scene(scene: &Scene) -> Self {
+        let n_av = scene.smoothing.n_av;
+        let time_dependent = match &scene.viscosity {
+            ViscosityChoice::Monaghan(parameters) => parameters.time_dependent,
+            _ => None,
+        };
+        Self {
+            scheme: scene.hydro.scheme,
+            kernel: scene.hydro.kernel,
+            neighbours: (n_av != SmoothingRule::default().n_av).then_some(n_av.round() as u32),
+            conductivity: ConductivityIngredient::ALL
+                .into_iter()
+                .find(|c| scene.conductivity == Some(c.conductivity())),
+            viscosity_switch: time_dependent == Some(TimeDependentViscosity::default()),
+            density_h: scene.smoothing.rule == SmoothingKind::Density,
+        }
+    }
+
     /// Sets the configuration on a problem's `scene` and validates it again.
     ///
     /// A neighbour number N replaces the smoothing rule by WK04's with N_av = N and
@@ -282,6 +312,25 @@ mod tests {
         ] {
             let error = SchemeConfig::parse(name).unwrap_err();
             assert!(error.contains(expected) && !error.contains('\n'), "{name}: {error}");
+        }
+    }
+
+    #[test]
+    fn a_configured_scene_names_its_configuration() {
+        let base =
+            Scene::from_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/sod.toml"))).unwrap();
+        for name in [
+            "sph",
+            "rpsph+wendland_c2+n40",
+            "sph+conductivity",
+            "modern",
+            "pesph+wendland_c4",
+            "sph+viscosity_switch+conductivity_switch",
+        ] {
+            let config = SchemeConfig::parse(name).unwrap();
+            let scene = config.configure(base.clone()).unwrap();
+            assert_eq!(SchemeConfig::of_scene(&scene), config, "{name}");
+            assert_eq!(SchemeConfig::of_scene(&scene).label(), name);
         }
     }
 

@@ -6,6 +6,7 @@
 //! the interarm statistic, the shear across the arm in the thesis's box, and
 //! L/L0.
 
+use crate::configuration::SchemeConfig;
 use crate::csv::read_columns;
 use crate::kept_case::CaseMap;
 use crate::plot::{write_map_montage_png, MapImage};
@@ -166,8 +167,7 @@ fn annulus_smoothing_length(particles: &Particles) -> f64 {
 }
 
 /// feather's galaxy run in `dir` (`feather run` of a galaxy scene): its maps,
-/// `analysis.csv` and snapshots, labelled with the scene's name (which says the
-/// scheme, as in `galaxy_standard_modern`) and N.
+/// `analysis.csv` and snapshots, labelled with its scheme configuration and N.
 pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, String> {
     let columns = ["time_myr", "shear_slope_km_s_kpc", "l_over_l0"];
     let analysis = read_columns(&dir.join("analysis.csv"), &columns)?;
@@ -195,7 +195,8 @@ pub fn feather_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, Strin
         .len();
     let scene_path = dir.join("run/used_scene.toml");
     let scene = feather::scene::Scene::from_file(&scene_path).map_err(|e| format!("{}: {e}", scene_path.display()))?;
-    Ok(Method { label: format!("feather {}, N = {particles}", scene.name), snapshots })
+    let scheme = SchemeConfig::of_scene(&scene).label();
+    Ok(Method { label: format!("feather {scheme}, N = {particles}"), snapshots })
 }
 
 /// (time in Myr, interarm statistic) of a grid control's snapshots.

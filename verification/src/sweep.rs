@@ -6,7 +6,7 @@
 //! and a summary step gathers each case's `result.json` into a CSV and a
 //! Markdown table, and a montage of the cases' maps at the comparison time.
 
-use crate::configuration::{SchemeConfig, MODERN};
+use crate::configuration::SchemeConfig;
 use crate::kept_case::comparison_map;
 use crate::plot::{write_map_montage_png, write_png, MapImage, Panel, Series, Style};
 use feather::analysis::minimum_curves;
@@ -70,7 +70,7 @@ impl Setting {
             Setting::Temperature(t) => format!("temperature-{t}"),
             Setting::Strength(e) => format!("strength-{e}"),
             Setting::Particles(n) => format!("particles-{n}"),
-            Setting::Scheme(s) => format!("scheme-{}", scheme_label(s)),
+            Setting::Scheme(s) => format!("scheme-{}", s.label()),
             Setting::Seed(s) => format!("seed-{s}"),
             Setting::Steps(Steps::Global) => "steps-global".to_string(),
             Setting::Steps(Steps::Individual) => "steps-individual".to_string(),
@@ -94,20 +94,10 @@ impl Setting {
     }
 }
 
-/// The name of a configuration in case names: `modern` for [`MODERN`], its
-/// own name otherwise.
-fn scheme_label(config: &SchemeConfig) -> String {
-    if SchemeConfig::parse(MODERN).is_ok_and(|modern| modern == *config) {
-        "modern".to_string()
-    } else {
-        config.name()
-    }
-}
-
 /// The setting of a `scheme` override, or why it cannot name a case.
 fn scheme_setting(name: &str) -> Result<Setting, String> {
     let config = SchemeConfig::parse(name).map_err(|e| format!("overrides.scheme: {e}"))?;
-    let label = scheme_label(&config);
+    let label = config.label();
     if label.contains(['_', '-']) {
         return Err(format!(
             "overrides.scheme: `{name}` would name its cases `scheme-{label}`, but case names use `_` and `-` \
