@@ -117,13 +117,15 @@ fn grid_snapshot_paths(dir: &Path) -> Vec<std::path::PathBuf> {
     (0..).map(|k| dir.join(format!("grid_{k:04}.npz"))).take_while(|path| path.exists()).collect()
 }
 
-/// The grid run in `dir`: every `grid_NNNN.npz` with `series.csv`'s L/L0.
+/// The grid run in `dir`: every `grid_NNNN.npz` with `series.csv`'s L/L0 (so a
+/// run still going in chunks is read as far as it got).
 pub fn grid_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, String> {
     let series = read_columns(&dir.join("series.csv"), &["time_myr", "angular_momentum"])?;
     let l0 = *series[1].first().ok_or_else(|| format!("{}: series.csv is empty", dir.display()))?;
-    let mut snapshots = Vec::new();
+    let (mut snapshots, mut cells) = (Vec::new(), 0);
     for path in grid_snapshot_paths(dir) {
         let snapshot = read_grid_snapshot(&path)?;
+        cells = snapshot.map.grid.nx;
         let time = snapshot.time_myr * crate::galaxy::MYR;
         let (arm_offsets, arm_contrast, interarm_variance) = map_numbers(&resampled(&snapshot.map), galaxy);
         let shear = shear_profile(&cell_particles(&snapshot, galaxy, time), galaxy, time, &ShearBox::default());
@@ -145,14 +147,7 @@ pub fn grid_method(dir: &Path, galaxy: &SpiralGalaxy) -> Result<Method, String> 
     if snapshots.is_empty() {
         return Err(format!("{}: no grid_NNNN.npz", dir.display()));
     }
-    Ok(Method { label: format!("grid {}^2", grid_cells(dir)?), snapshots })
-}
-
-fn grid_cells(dir: &Path) -> Result<usize, String> {
-    let path = dir.join("provenance.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let p: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    p["cells"][0].as_u64().map(|n| n as usize).ok_or_else(|| format!("{}: no cells", path.display()))
+    Ok(Method { label: format!("grid {cells}^2"), snapshots })
 }
 
 /// The median smoothing length of the particles within the analysis annulus.
